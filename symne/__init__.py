@@ -24,6 +24,7 @@ from .dynamics import (
     passivity_torque,
     rnea,
 )
+from .errors import ArgumentError, ArgumentTypeError, BuildError, SymneError
 from .loaders import load_robot
 from .model import DH, Inertia, Joint, Link, Origin, Robot, RobotModelError
 from .variants import SKEW_CONSISTENT, Variant
@@ -31,6 +32,10 @@ from .variants import SKEW_CONSISTENT, Variant
 __version__ = "0.1.0"
 
 __all__ = [
+    "SymneError",
+    "ArgumentError",
+    "ArgumentTypeError",
+    "BuildError",
     "ActuatorFault",
     "ExternalForce",
     "MomentumObserver",

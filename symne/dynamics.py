@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .dual import Dual, eps_part
+from .errors import ArgumentError, ArgumentTypeError
 from .kinematics import chain_constants, link_terms
 from .model import Robot
 from .recursion import ne_star_sweep
@@ -43,7 +44,9 @@ _CHUNK = 8192
 
 def _check_robot(robot) -> Robot:
     if not isinstance(robot, Robot):
-        raise TypeError(f"robot: expected a symne Robot (see symne.load_robot), got {type(robot).__name__}")
+        raise ArgumentTypeError(
+            f"robot: expected a symne Robot (see symne.load_robot), got {type(robot).__name__}"
+        )
     return robot
 
 
@@ -59,20 +62,20 @@ def _states(robot: Robot, **arrays):
         try:
             a = np.asarray(value, dtype=float)
         except (TypeError, ValueError):
-            raise ValueError(f"{name}: expected an array of numbers, got {type(value).__name__}") from None
+            raise ArgumentError(f"{name}: expected an array of numbers, got {type(value).__name__}") from None
         if a.ndim == 0 or a.shape[-1] != n:
-            raise ValueError(
+            raise ArgumentError(
                 f"{name}: expected shape (N,) or (..., N) with N = {n} joints of {robot.name!r}, "
                 f"got shape {a.shape}"
             )
         if not np.all(np.isfinite(a)):
-            raise ValueError(f"{name}: expected finite values, found NaN or infinity")
+            raise ArgumentError(f"{name}: expected finite values, found NaN or infinity")
         checked[name] = a
     try:
         shapes = np.broadcast_shapes(*(a.shape for a in checked.values()))
     except ValueError:
         detail = ", ".join(f"{k} {a.shape}" for k, a in checked.items())
-        raise ValueError(f"state arrays do not broadcast together: {detail}") from None
+        raise ArgumentError(f"state arrays do not broadcast together: {detail}") from None
     batch = shapes[:-1]
     columns = {}
     for name, a in checked.items():
@@ -324,7 +327,7 @@ def coriolis_transpose_qd(robot, q, qd, method="dual", variant="0001"):
     """
     _check_robot(robot)
     if method not in ("dual", "sweeps"):
-        raise ValueError(f"method: expected 'dual' or 'sweeps', got {method!r}")
+        raise ArgumentError(f"method: expected 'dual' or 'sweeps', got {method!r}")
     variant = Variant(variant)
     batch, c = _states(robot, q=q, qd=qd)
     n = robot.dof

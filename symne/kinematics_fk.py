@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import ArgumentError, ArgumentTypeError
 from .kinematics import chain_constants, placement_frames
 from .model import Robot
 
@@ -57,16 +58,16 @@ class LinkPoses:
 
 def _check(robot: Robot, q) -> np.ndarray:
     if not isinstance(robot, Robot):
-        raise TypeError(f"robot: expected a symne Robot, got {type(robot).__name__}")
+        raise ArgumentTypeError(f"robot: expected a symne Robot, got {type(robot).__name__}")
     q = np.asarray(q, dtype=float)
     if q.ndim == 0 or q.shape[-1] != robot.dof:
-        raise ValueError(f"q: expected shape (N,) or (..., N) with N = {robot.dof}, got shape {q.shape}")
+        raise ArgumentError(f"q: expected shape (N,) or (..., N) with N = {robot.dof}, got shape {q.shape}")
     return q
 
 
 def _check_link(robot: Robot, link) -> int:
     if isinstance(link, bool) or not isinstance(link, (int, np.integer)) or not 1 <= link <= robot.dof:
-        raise ValueError(
+        raise ArgumentError(
             f"link: expected a link number from 1 to {robot.dof} (joint k moves link k), got {link!r}"
         )
     return int(link)

@@ -30,6 +30,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .errors import SymneError
+
 JOINT_TYPES = ("revolute", "prismatic")
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 
@@ -38,7 +40,7 @@ DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 _INERTIA_RTOL = 1e-9
 
 
-class RobotModelError(ValueError):
+class RobotModelError(SymneError, ValueError):
     """A robot description that cannot describe a physical serial chain.
 
     The message names the file (when there is one), the joint or link, the

@@ -20,6 +20,8 @@ from __future__ import annotations
 
 from functools import total_ordering
 
+from .errors import ArgumentError
+
 
 @total_ordering
 class Variant:
@@ -31,7 +33,7 @@ class Variant:
         if isinstance(bits, Variant):
             bits = str(bits)
         if not isinstance(bits, str) or len(bits) != 4 or set(bits) - {"0", "1"}:
-            raise ValueError(f"variant: expected four bits such as '0001', got {bits!r}")
+            raise ArgumentError(f"variant: expected four bits such as '0001', got {bits!r}")
         self.bits = tuple(int(b) for b in bits)
 
     @classmethod

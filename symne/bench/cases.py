@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from .. import dynamics
+from ..errors import ArgumentError
 from ..model import Robot
 from .timing import Timing
 
@@ -133,7 +134,7 @@ def check_output(group: str, output, ref: Reference, factorization: str | None) 
         return 0.0  # a general qd_r depends on the factorization; covered at qd_r = qd
     if group == "inverse_dynamics":
         return _relative(out, ref.inverse_dynamics)
-    raise ValueError(f"group: expected one of {', '.join(GROUPS)}, got {group!r}")
+    raise ArgumentError(f"group: expected one of {', '.join(GROUPS)}, got {group!r}")
 
 
 @dataclass(frozen=True)

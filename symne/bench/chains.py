@@ -13,6 +13,7 @@ import re
 
 import numpy as np
 
+from ..errors import ArgumentError
 from ..model import DH, Inertia, Joint, Link, Robot
 
 __all__ = ["parse_dofs", "random_dh_robot"]
@@ -51,9 +52,9 @@ def random_dh_robot(dof: int, seed: int = 0) -> Robot:
         LWR-III's.
     """
     if isinstance(dof, bool) or not isinstance(dof, int) or dof < 1:
-        raise ValueError(f"dof: expected a positive integer, got {dof!r}")
+        raise ArgumentError(f"dof: expected a positive integer, got {dof!r}")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
+        raise ArgumentError(f"seed: expected a non-negative integer, got {seed!r}")
     rng = np.random.default_rng([seed, dof])
     joints = []
     for i in range(1, dof + 1):
@@ -106,12 +107,12 @@ def parse_dofs(text: str) -> list[int]:
     for item in text.split(","):
         m = _DOF_ITEM.match(item)
         if not m:
-            raise ValueError(f"--dof: expected N, A-B or a comma-separated list of them, got {text!r}")
+            raise ArgumentError(f"--dof: expected N, A-B or a comma-separated list of them, got {text!r}")
         lo = int(m.group(1))
         hi = int(m.group(2)) if m.group(2) else lo
         if lo > hi:
-            raise ValueError(f"--dof: range {item.strip()!r} runs backwards")
+            raise ArgumentError(f"--dof: range {item.strip()!r} runs backwards")
         if lo < 1 or hi > MAX_DOF:
-            raise ValueError(f"--dof: expected joint counts from 1 to {MAX_DOF}, got {item.strip()!r}")
+            raise ArgumentError(f"--dof: expected joint counts from 1 to {MAX_DOF}, got {item.strip()!r}")
         dofs.update(range(lo, hi + 1))
     return sorted(dofs)

@@ -10,6 +10,7 @@ import os
 import tempfile
 from pathlib import Path
 
+from ..errors import ArgumentError
 from .cases import GROUPS
 from .report import public_mode
 from .runner import BenchResult
@@ -120,7 +121,7 @@ def plot_scaling(result: BenchResult, path) -> Path:
     path = Path(path)
     groups = [g for g in GROUPS if _series(result, g)]
     if not groups:
-        raise ValueError("nothing to plot: no case was timed")
+        raise ArgumentError("nothing to plot: no case was timed")
     ops, cpu = _codegen_series(result)
     panels = len(groups) + bool(ops) + bool(cpu)
     cols = 2 if panels > 1 else 1

@@ -12,6 +12,8 @@ import statistics
 import timeit
 from dataclasses import dataclass
 
+from ..errors import ArgumentError
+
 __all__ = ["Timing", "TimingOptions", "measure"]
 
 
@@ -34,9 +36,9 @@ class TimingOptions:
 
     def __post_init__(self):
         if isinstance(self.repeat, bool) or not isinstance(self.repeat, int) or self.repeat < 1:
-            raise ValueError(f"repeat: expected a positive integer, got {self.repeat!r}")
+            raise ArgumentError(f"repeat: expected a positive integer, got {self.repeat!r}")
         if not isinstance(self.min_time, (int, float)) or not self.min_time > 0:
-            raise ValueError(f"min_time: expected a positive number of seconds, got {self.min_time!r}")
+            raise ArgumentError(f"min_time: expected a positive number of seconds, got {self.min_time!r}")
 
 
 @dataclass(frozen=True)

@@ -7,24 +7,12 @@ from pathlib import Path
 
 import click
 
+from ..loaders import load_robot
 from ._common import UserError
 
 # Raw closed form of a dense random chain: 360 000 operations in C at N = 5
 # (20 s to derive, minutes to compile), 3.5 million at N = 6 (6 min to derive).
 CHAIN_RAW_MAX_DOF = 5
-
-
-def _load(robot: str):
-    try:
-        from .. import load_robot
-    except ImportError:
-        raise UserError(
-            f"robot {robot!r}: robot loading (symne.load_robot) is not available in this build; use --dof N"
-        ) from None
-    try:
-        return load_robot(robot)
-    except (ValueError, OSError, KeyError) as exc:
-        raise UserError(str(exc).splitlines()[0] if str(exc) else f"robot {robot!r}: cannot load") from None
 
 
 def _writable(path: Path, option: str) -> Path:
@@ -114,10 +102,7 @@ def bench(
 
     if robot is None and dof_text is None:
         raise UserError("expected a ROBOT (e.g. lwr3) or --dof N (e.g. --dof 2-12)")
-    try:
-        dofs = parse_dofs(dof_text) if dof_text is not None else []
-    except ValueError as exc:
-        raise UserError(str(exc)) from None
+    dofs = parse_dofs(dof_text) if dof_text is not None else []
     if json_path is not None:
         _writable(json_path, "--json")
     if plot_path is not None:
@@ -145,7 +130,7 @@ def bench(
         work_dir=keep_dir,
     )
     chain_options = replace(options, raw_max_dof=CHAIN_RAW_MAX_DOF if raw_max_dof is None else raw_max_dof)
-    robots = ([_load(robot)] if robot is not None else []) + [
+    robots = ([load_robot(robot)] if robot is not None else []) + [
         (random_dh_robot(n, seed), chain_options) for n in dofs
     ]
 

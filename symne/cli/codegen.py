@@ -6,9 +6,6 @@ import time
 
 import click
 
-from ..model import RobotModelError
-from ._common import UserError
-
 
 @click.command()
 @click.argument("robot")
@@ -49,7 +46,7 @@ def codegen(robot, out_dir, targets, variant, no_cse, quiet):
     coriolis_matrix_ne, coriolis_transpose_qd, momentum, inverse_dynamics,
     passivity_torque, and the closed-form and paper's-route variants of some.
     """
-    from ..codegen import CodegenError, OutputError, generate_package
+    from ..codegen import generate_package
 
     start = time.perf_counter()
 
@@ -57,10 +54,7 @@ def codegen(robot, out_dir, targets, variant, no_cse, quiet):
         if not quiet:
             click.echo(f"[{step}/{total}] {label} ({time.perf_counter() - start:.1f} s)", err=True)
 
-    try:
-        path = generate_package(
-            robot, out_dir, targets=targets, variant=variant, cse=not no_cse, progress=progress
-        )
-    except (CodegenError, OutputError, RobotModelError) as e:
-        raise UserError(str(e)) from None
+    path = generate_package(
+        robot, out_dir, targets=targets, variant=variant, cse=not no_cse, progress=progress
+    )
     click.echo(f"wrote {path} in {time.perf_counter() - start:.1f} s")

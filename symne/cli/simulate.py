@@ -8,18 +8,10 @@ from pathlib import Path
 
 import click
 
+from ..loaders import load_robot
 from ._common import UserError
 
 BACKENDS = ("auto", "library", "c", "numpy")
-
-
-def _load(robot: str):
-    from .. import load_robot
-
-    try:
-        return load_robot(robot)
-    except (ValueError, OSError, KeyError) as exc:
-        raise UserError(str(exc).splitlines()[0] if str(exc) else f"robot {robot!r}: cannot load") from None
 
 
 def _numbers(text: str | None, option: str, count: int | None = None):
@@ -158,7 +150,7 @@ def simulate(robot, plot_path, as_json, backend, **options):
     """
     from ..control.scenarios import Scenario, run_scenario
 
-    model = _load(robot)
+    model = load_robot(robot)
     n = model.dof
     if plot_path is not None:
         _check_plot_target(plot_path)
@@ -175,8 +167,6 @@ def simulate(robot, plot_path, as_json, backend, **options):
         scenario = Scenario(**fields)
         progress = _progress_bar(scenario) if not as_json and sys.stderr.isatty() else None
         result = run_scenario(model, scenario, backend=dyn, progress=progress)
-    except (ValueError, TypeError) as exc:
-        raise UserError(str(exc).splitlines()[0]) from None
     except FloatingPointError as exc:
         raise UserError(f"{exc}; try smaller gains or a shorter --dt") from None
     summary = dict(result.summary, backend=backend_label)

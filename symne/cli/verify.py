@@ -7,51 +7,15 @@ from pathlib import Path
 
 import click
 
+from ..loaders import load_robot
+from ..verify.engines import BACKENDS, ENGINES, FORMULATIONS
 from ._common import UserError
 
 
-def _parse_dof(text):
-    if text is None:
-        return None
-    try:
-        dof = int(text)
-    except ValueError:
-        raise UserError(f"--dof {text}: expected a whole number of joints, such as 7") from None
-    if dof < 1:
-        raise UserError(f"--dof {text}: expected at least 1 joint")
-    return dof
-
-
-def _parse_variants(text):
-    if text is None:
-        return None
-    from ..variants import Variant
-
-    out = []
-    for item in text.split(","):
-        try:
-            out.append(str(Variant(item.strip())))
-        except ValueError:
-            raise UserError(f"--variants: expected four bits such as 0001, got {item.strip()!r}") from None
-    return out
-
-
-def _load(robot: str):
-    from ..loaders import load_robot
-
-    try:
-        return load_robot(robot)
-    except (ValueError, OSError) as exc:
-        raise UserError(str(exc).splitlines()[0] if str(exc) else f"--robot {robot}: cannot load") from None
-
-
 def _check_certificate(path: str, as_json: bool) -> int:
-    from ..verify.certificates import CertificateError, check_certificate
+    from ..verify.certificates import check_certificate
 
-    try:
-        result = check_certificate(path)
-    except CertificateError as exc:
-        raise UserError(str(exc)) from None
+    result = check_certificate(path)
     if as_json:
         import json
 
@@ -77,33 +41,33 @@ def _check_certificate(path: str, as_json: bool) -> int:
 
 @click.command()
 @click.option(
-    "--dof", "dof_text", metavar="N", help="Joints of the general chain (all revolute unless --joints)."
+    "--dof", type=int, metavar="N", help="Joints of the general chain (all revolute unless --joints)."
 )
 @click.option("--joints", metavar="LETTERS", help="Joint types of the general chain, e.g. RRPR.")
 @click.option("--robot", metavar="NAME|FILE", help="A concrete robot instead: built-in name or robot file.")
 @click.option(
     "--engine",
-    type=click.Choice(["symbolic", "exact"]),
+    type=click.Choice(ENGINES),
     default="symbolic",
     show_default=True,
     help="Exact polynomial identities, or random points of prime fields (fast for large N).",
 )
 @click.option(
     "--formulation",
-    type=click.Choice(["world", "dh"]),
+    type=click.Choice(FORMULATIONS),
     default="world",
     show_default=True,
     help="Trig-free world-frame variables, or the paper's symbolic DH rows (small N).",
 )
 @click.option(
     "--backend",
-    type=click.Choice(["flint", "sympy"]),
+    type=click.Choice(BACKENDS),
     default="flint",
     show_default=True,
     help="Polynomial arithmetic of the symbolic engine.",
 )
 @click.option("--planar", is_flag=True, help="The degenerate planar chain (all revolute axes parallel).")
-@click.option("--variants", "variants_text", metavar="LIST", help="Only these variants, e.g. 0001,1110.")
+@click.option("--variants", metavar="LIST", help="Only these variants, e.g. 0001,1110.")
 @click.option("--trials", type=int, default=2, show_default=True, help="Random points (exact engine).")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random points.")
 @click.option("--jobs", type=int, default=1, show_default=True, help="Worker processes.")
@@ -121,14 +85,14 @@ def _check_certificate(path: str, as_json: bool) -> int:
 @click.option("--check-certificate", metavar="FILE", help="Re-check a certificate exactly and in floats.")
 @click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
 def verify(
-    dof_text,
+    dof,
     joints,
     robot,
     engine,
     formulation,
     backend,
     planar,
-    variants_text,
+    variants,
     trials,
     seed,
     jobs,
@@ -154,32 +118,21 @@ def verify(
       symne verify --check-certificate certs/certificate-0100.json
     """
     if check_certificate:
-        chain_options = (dof_text, joints, robot, planar, certificates_dir, variants_text)
+        chain_options = (dof, joints, robot, planar, certificates_dir, variants)
         if any(x not in (None, False) for x in chain_options):
             raise UserError("--check-certificate: takes no other chain options (only --json)")
         return _check_certificate(check_certificate, as_json)
-    dof = _parse_dof(dof_text)
-    if robot is not None and (dof is not None or joints is not None):
-        raise UserError("--robot: give either --robot or --dof/--joints, not both")
     if robot is None and dof is None and joints is None:
         raise UserError("give --dof N, --joints LETTERS or --robot NAME (see symne verify -h)")
-    if robot is not None and formulation != "world":
-        raise UserError("--formulation: a robot is verified in its own frames; drop --formulation")
-    if robot is not None and planar:
-        raise UserError("--planar: applies to general chains; a robot's planarity is detected")
-    if joints is not None and (not joints or set(joints.upper()) - {"R", "P"}):
-        raise UserError(f"--joints {joints}: expected letters R (revolute) and P (prismatic), such as RRPR")
-    if jobs < 1:
-        raise UserError(f"--jobs {jobs}: expected at least 1")
-    if trials < 1:
-        raise UserError(f"--trials {trials}: expected at least 1")
     certificates = None
     if certificates_dir is not None:
         certificates = Path(certificates_dir)
         if certificates.exists() and not certificates.is_dir():
             raise UserError(f"--certificates {certificates}: exists and is not a folder")
-    variants = _parse_variants(variants_text)
-    model = _load(robot) if robot is not None else None
+    # Everything else (joint letters, dof against joints, robot against the
+    # chain options, jobs, trials, variants) is checked by verify_variants,
+    # whose one-line errors the CLI prints as they are.
+    model = load_robot(robot) if robot is not None else None
 
     from ..verify import verify_variants
 
@@ -187,13 +140,13 @@ def verify(
     try:
         report = verify_variants(
             dof,
-            joints.upper() if joints else None,
+            joints,
             robot=model,
             engine=engine,
             formulation=formulation,
             backend=backend,
             planar=planar,
-            variants=variants,
+            variants=[v.strip() for v in variants.split(",")] if variants is not None else None,
             trials=trials,
             seed=seed,
             jobs=jobs,
@@ -201,8 +154,6 @@ def verify(
             split=not no_split,
             progress=bar,
         )
-    except ValueError as exc:
-        raise UserError(str(exc)) from None
     finally:
         bar.close()
     if certificates is not None:

@@ -8,6 +8,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from .. import __version__
+from ..errors import ArgumentError
 from ..model import Robot
 from ..variants import SKEW_CONSISTENT, Variant
 from .output import OutputError, check_output_dir, write_package
@@ -19,7 +20,7 @@ from .terms import SymbolicDynamics
 Progress = Callable[[int, int, str], None]
 
 
-class CodegenError(ValueError):
+class CodegenError(ArgumentError):
     """A bad argument to code generation; the message names it and what was expected."""
 
 

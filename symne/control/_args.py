@@ -4,21 +4,25 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ArgumentError
+
 
 def positive_diagonal(value, n: int, name: str) -> np.ndarray:
     """A scalar or ``n`` positive finite numbers, as an ``(n,)`` array (a diagonal gain)."""
     try:
         a = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(
+        raise ArgumentError(
             f"{name}: expected a positive number or {n} positive numbers, got {value!r}"
         ) from None
     if a.ndim == 0:
         a = np.full(n, float(a))
     if a.shape != (n,):
-        raise ValueError(f"{name}: expected a positive number or {n} positive numbers, got shape {a.shape}")
+        raise ArgumentError(
+            f"{name}: expected a positive number or {n} positive numbers, got shape {a.shape}"
+        )
     if not np.all(np.isfinite(a)) or np.any(a <= 0):
-        raise ValueError(f"{name}: expected positive finite numbers, got {a.tolist()}")
+        raise ArgumentError(f"{name}: expected positive finite numbers, got {a.tolist()}")
     return a
 
 
@@ -26,9 +30,9 @@ def positive_number(value, name: str) -> float:
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a positive number, got {value!r}") from None
+        raise ArgumentError(f"{name}: expected a positive number, got {value!r}") from None
     if not np.isfinite(x) or x <= 0:
-        raise ValueError(f"{name}: expected a positive number, got {value!r}")
+        raise ArgumentError(f"{name}: expected a positive number, got {value!r}")
     return x
 
 
@@ -37,13 +41,13 @@ def joint_vector(value, n: int, name: str) -> np.ndarray:
     try:
         a = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected {n} numbers, got {value!r}") from None
+        raise ArgumentError(f"{name}: expected {n} numbers, got {value!r}") from None
     if a.ndim == 0:
         a = np.full(n, float(a))
     if a.shape != (n,):
-        raise ValueError(f"{name}: expected {n} numbers (one per joint), got shape {a.shape}")
+        raise ArgumentError(f"{name}: expected {n} numbers (one per joint), got shape {a.shape}")
     if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name}: expected finite numbers, got {a.tolist()}")
+        raise ArgumentError(f"{name}: expected finite numbers, got {a.tolist()}")
     return a
 
 
@@ -52,11 +56,13 @@ def samples(value, n: int, name: str) -> np.ndarray:
     try:
         a = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected an array of shape (T, {n}), got {type(value).__name__}") from None
+        raise ArgumentError(
+            f"{name}: expected an array of shape (T, {n}), got {type(value).__name__}"
+        ) from None
     if a.ndim != 2 or a.shape[1] != n:
-        raise ValueError(f"{name}: expected an array of shape (T, {n}), got shape {a.shape}")
+        raise ArgumentError(f"{name}: expected an array of shape (T, {n}), got shape {a.shape}")
     if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name}: expected finite values, found NaN or infinity")
+        raise ArgumentError(f"{name}: expected finite values, found NaN or infinity")
     return a
 
 

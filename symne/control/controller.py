@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import dynamics
+from ..errors import ArgumentTypeError
 from ..model import Robot
 from ..variants import Variant
 from ._args import positive_diagonal
@@ -53,7 +54,7 @@ class PassivityController:
 
     def __init__(self, robot: Robot, kp, kd, lam, variant: str = "0001", backend=None):
         if not isinstance(robot, Robot):
-            raise TypeError(f"robot: expected a symne Robot, got {type(robot).__name__}")
+            raise ArgumentTypeError(f"robot: expected a symne Robot, got {type(robot).__name__}")
         n = robot.dof
         self.robot = robot
         self.kp = positive_diagonal(kp, n, "kp")

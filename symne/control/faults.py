@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ArgumentError
 from ..kinematics_fk import point_jacobian
 from ..model import Robot
 
@@ -27,7 +28,7 @@ __all__ = ["ExternalForce", "ActuatorFault"]
 def _window(start, end, what):
     start, end = float(start), float(end)
     if not (np.isfinite(start) and end > start):
-        raise ValueError(f"{what}: expected a window start < end, got start={start}, end={end}")
+        raise ArgumentError(f"{what}: expected a window start < end, got start={start}, end={end}")
     return start, end
 
 
@@ -61,15 +62,15 @@ class ExternalForce:
     def __post_init__(self):
         force = np.asarray(self.force, dtype=float)
         if force.shape != (3,) or not np.all(np.isfinite(force)):
-            raise ValueError(f"force: expected 3 finite numbers (N, base frame), got {self.force!r}")
+            raise ArgumentError(f"force: expected 3 finite numbers (N, base frame), got {self.force!r}")
         object.__setattr__(self, "force", tuple(float(x) for x in force))
         if self.point is not None:
             point = np.asarray(self.point, dtype=float)
             if point.shape != (3,) or not np.all(np.isfinite(point)):
-                raise ValueError(f"point: expected 3 finite numbers (link frame, m), got {self.point!r}")
+                raise ArgumentError(f"point: expected 3 finite numbers (link frame, m), got {self.point!r}")
             object.__setattr__(self, "point", tuple(float(x) for x in point))
         if self.profile not in ("step", "pulse"):
-            raise ValueError(f"profile: expected 'step' or 'pulse', got {self.profile!r}")
+            raise ArgumentError(f"profile: expected 'step' or 'pulse', got {self.profile!r}")
         _window(self.start, self.end, "ExternalForce")
 
     def check(self, robot: Robot) -> None:
@@ -78,7 +79,7 @@ class ExternalForce:
             or not isinstance(self.link, (int, np.integer))
             or not 1 <= self.link <= robot.dof
         ):
-            raise ValueError(f"link: expected a link number from 1 to {robot.dof}, got {self.link!r}")
+            raise ArgumentError(f"link: expected a link number from 1 to {robot.dof}, got {self.link!r}")
 
     def application_point(self, robot: Robot) -> tuple:
         """The point in link coordinates: the given one, or the centre of mass."""
@@ -127,7 +128,7 @@ class ActuatorFault:
         _window(self.start, self.end, "ActuatorFault")
         for name in ("scale", "bias"):
             if not np.isfinite(float(getattr(self, name))):
-                raise ValueError(f"{name}: expected a finite number, got {getattr(self, name)!r}")
+                raise ArgumentError(f"{name}: expected a finite number, got {getattr(self, name)!r}")
 
     def check(self, robot: Robot) -> None:
         if (
@@ -135,7 +136,7 @@ class ActuatorFault:
             or not isinstance(self.joint, (int, np.integer))
             or not 1 <= self.joint <= robot.dof
         ):
-            raise ValueError(f"joint: expected a joint number from 1 to {robot.dof}, got {self.joint!r}")
+            raise ArgumentError(f"joint: expected a joint number from 1 to {robot.dof}, got {self.joint!r}")
 
     def generalized_force(self, robot: Robot, t: float, q, qd, u) -> np.ndarray:
         """``(scale - 1) u_c + bias`` on the faulty joint while active; shape (N,)."""

@@ -57,6 +57,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ArgumentError, ArgumentTypeError
 from ..model import Robot
 from ._args import call_rows, joint_vector, positive_diagonal, positive_number, samples
 from .backends import LibraryDynamics, resolve_backend
@@ -173,14 +174,14 @@ class MomentumObserver:
         t0: float = 0.0,
     ):
         if not isinstance(robot, Robot):
-            raise TypeError(f"robot: expected a symne Robot, got {type(robot).__name__}")
+            raise ArgumentTypeError(f"robot: expected a symne Robot, got {type(robot).__name__}")
         n = robot.dof
         self.robot = robot
         self.gains = positive_diagonal(gains, n, "gains")
         self.dt = positive_number(dt, "dt")
         self.thresholds = None if thresholds is None else positive_diagonal(thresholds, n, "thresholds")
         if torque_input not in ("held", "sampled"):
-            raise ValueError(f"torque_input: expected 'held' or 'sampled', got {torque_input!r}")
+            raise ArgumentError(f"torque_input: expected 'held' or 'sampled', got {torque_input!r}")
         self.torque_input = torque_input
         self.t0 = float(t0)
         if callable(ctqd):
@@ -190,7 +191,7 @@ class MomentumObserver:
             self._ctqd = None
             library_ctqd = ctqd
         else:
-            raise ValueError(f"ctqd: expected 'dual', 'sweeps' or a function f(q, qd), got {ctqd!r}")
+            raise ArgumentError(f"ctqd: expected 'dual', 'sweeps' or a function f(q, qd), got {ctqd!r}")
         # p and beta in one call when the backend has it and no ctqd function replaces its C^T qd.
         self._terms = None if callable(ctqd) else getattr(backend, "observer_terms", None)
         if callable(self._terms):
@@ -358,7 +359,7 @@ class MomentumObserver:
         """Raise for a sample whose residual is not finite, naming the input at fault if one is."""
         for value, name in ((q, "q"), (qd, "qd"), (u, "u")):
             joint_vector(value, self.robot.dof, name)
-        raise ValueError("q, qd: the dynamics at this state are not finite")
+        raise ArgumentError("q, qd: the dynamics at this state are not finite")
 
     def _note_sample(self, r: list) -> None:
         """Record the joints of sample ``k`` that cross their thresholds for the first time."""
@@ -386,7 +387,7 @@ class MomentumObserver:
         Q, QD, U = samples(Q, n, "Q"), samples(QD, n, "QD"), samples(U, n, "U")
         t = Q.shape[0]
         if QD.shape[0] != t or U.shape[0] != t:
-            raise ValueError(
+            raise ArgumentError(
                 f"Q, QD, U: expected the same number of samples, got {t}, {QD.shape[0]}, {U.shape[0]}"
             )
         start = self._k

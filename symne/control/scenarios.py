@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import dynamics
+from ..errors import ArgumentError
 from ..kinematics_fk import point_jacobian
 from ..model import Robot
 from ._args import joint_vector, positive_diagonal, positive_number
@@ -57,7 +58,7 @@ def default_trajectory(robot: Robot, duration: float, kind: str = "sine", q_star
         return Sinusoid.from_rest(q_start, amplitude, 0.2 + 0.03 * np.arange(n))
     if kind == "quintic":
         return Quintic(q_start, q_start + 2.0 * amplitude, duration)
-    raise ValueError(f"trajectory: expected 'sine' or 'quintic', got {kind!r}")
+    raise ArgumentError(f"trajectory: expected 'sine' or 'quintic', got {kind!r}")
 
 
 @dataclass(frozen=True)
@@ -120,11 +121,11 @@ class Scenario:
 
     def __post_init__(self):
         if self.kind not in SCENARIOS:
-            raise ValueError(f"scenario: expected one of {', '.join(SCENARIOS)}, got {self.kind!r}")
+            raise ArgumentError(f"scenario: expected one of {', '.join(SCENARIOS)}, got {self.kind!r}")
         for name in ("duration", "dt", "fault_duration", "force_magnitude"):
             positive_number(getattr(self, name), name)
         if self.dt > self.duration:
-            raise ValueError(
+            raise ArgumentError(
                 f"dt: expected a period shorter than the duration {self.duration} s, got {self.dt}"
             )
 
@@ -147,7 +148,7 @@ def _fault(robot: Robot, sc: Scenario, trajectory, start: float):
     if sc.kind == "collision":
         link = robot.dof if sc.link is None else sc.link
         if isinstance(link, bool) or not isinstance(link, (int, np.integer)) or not 1 <= link <= robot.dof:
-            raise ValueError(f"link: expected a link number from 1 to {robot.dof}, got {link!r}")
+            raise ArgumentError(f"link: expected a link number from 1 to {robot.dof}, got {link!r}")
         point = sc.point if sc.point is not None else tuple(robot.joints[link - 1].link.com)
         if sc.force is not None:
             force = tuple(sc.force)
@@ -157,7 +158,7 @@ def _fault(robot: Robot, sc: Scenario, trajectory, start: float):
             # The force direction with the largest joint-space effect |J^T F|.
             u, sigma, _ = np.linalg.svd(jac)
             if sigma[0] < 1e-9:
-                raise ValueError(
+                raise ArgumentError(
                     f"point: no force at {tuple(round(x, 6) for x in point)} on link {link} "
                     "reaches any joint (it lies on the joint axes there); choose another point"
                 )
@@ -169,7 +170,7 @@ def _fault(robot: Robot, sc: Scenario, trajectory, start: float):
     if sc.kind == "actuator":
         joint = (2 if robot.dof > 1 else 1) if sc.joint is None else sc.joint
         if isinstance(joint, bool) or not isinstance(joint, (int, np.integer)) or not 1 <= joint <= robot.dof:
-            raise ValueError(f"joint: expected a joint number from 1 to {robot.dof}, got {joint!r}")
+            raise ArgumentError(f"joint: expected a joint number from 1 to {robot.dof}, got {joint!r}")
         return ActuatorFault(
             joint=int(joint), start=start, end=end, scale=sc.actuator_scale, bias=sc.actuator_bias
         )
@@ -220,7 +221,7 @@ def run_scenario(
         at = 0.4 * sc.duration if sc.at is None else float(sc.at)
         start = round(at / dt) * dt  # on a sample, so the onset is sharp
         if not 0.0 < start < sc.duration:
-            raise ValueError(f"at: expected a fault time inside (0, {sc.duration}) s, got {at}")
+            raise ArgumentError(f"at: expected a fault time inside (0, {sc.duration}) s, got {at}")
     fault = _fault(robot, sc, trajectory, start) if start is not None else None
     controller = PassivityController(robot, kp, kd, lam, backend=backend)
     log = simulate(

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import ArgumentError, ArgumentTypeError
 from ..model import Robot
 from ._args import joint_vector, positive_number
 from .backends import resolve_backend
@@ -130,13 +131,13 @@ def simulate(
     SimulationLog
     """
     if not isinstance(robot, Robot):
-        raise TypeError(f"robot: expected a symne Robot, got {type(robot).__name__}")
+        raise ArgumentTypeError(f"robot: expected a symne Robot, got {type(robot).__name__}")
     n = robot.dof
     dt = positive_number(dt, "dt")
     duration = positive_number(duration, "duration")
     steps = int(round(duration / dt))
     if steps < 1:
-        raise ValueError(f"duration: expected at least one period dt = {dt}, got {duration}")
+        raise ArgumentError(f"duration: expected at least one period dt = {dt}, got {duration}")
     faults = tuple(faults)
     for fault in faults:
         if hasattr(fault, "check"):

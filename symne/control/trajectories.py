@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ArgumentError
 from ._args import joint_vector, positive_number
 
 __all__ = ["Quintic", "Sinusoid"]
@@ -17,7 +18,7 @@ __all__ = ["Quintic", "Sinusoid"]
 def _times(t):
     t = np.asarray(t, dtype=float)
     if t.ndim > 1:
-        raise ValueError(f"t: expected a time or a 1-D array of times, got shape {t.shape}")
+        raise ArgumentError(f"t: expected a time or a 1-D array of times, got shape {t.shape}")
     return t
 
 
@@ -77,7 +78,7 @@ class Sinusoid:
         self.amplitude = joint_vector(amplitude, n, "amplitude")
         self.frequency = joint_vector(frequency, n, "frequency")
         if np.any(self.frequency < 0):
-            raise ValueError(f"frequency: expected frequencies >= 0 Hz, got {self.frequency.tolist()}")
+            raise ArgumentError(f"frequency: expected frequencies >= 0 Hz, got {self.frequency.tolist()}")
         self.phase = joint_vector(phase, n, "phase")
 
     @classmethod

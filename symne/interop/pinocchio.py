@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import ArgumentError, ArgumentTypeError
 from ..kinematics import placement_frames
 from ..model import Robot
 
@@ -72,7 +73,7 @@ def to_pinocchio(robot: Robot):
     """
     pin = import_pinocchio()
     if not isinstance(robot, Robot):
-        raise TypeError(f"robot: expected a symne Robot, got {type(robot).__name__}")
+        raise ArgumentTypeError(f"robot: expected a symne Robot, got {type(robot).__name__}")
     model = pin.Model()
     model.name = robot.name
     parent = 0  # the universe joint
@@ -116,12 +117,12 @@ def pinocchio_configuration(model, q) -> np.ndarray:
     """
     q = np.asarray(q, dtype=float)
     if q.shape != (model.nv,):
-        raise ValueError(f"q: expected shape ({model.nv},), got {q.shape}")
+        raise ArgumentError(f"q: expected shape ({model.nv},), got {q.shape}")
     out = np.empty(model.nq)
     for jm in model.joints[1:]:
         iq, iv = jm.idx_q, jm.idx_v
         if jm.nv != 1:
-            raise ValueError(f"joint {jm.shortname()}: expected one degree of freedom, got {jm.nv}")
+            raise ArgumentError(f"joint {jm.shortname()}: expected one degree of freedom, got {jm.nv}")
         if jm.nq == 1:
             out[iq] = q[iv]
         else:  # unbounded revolute: a point on the unit circle

@@ -37,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import SymneError
 from ..model import DH, Inertia, Joint, Link, Origin, Robot
 from ..recursion import ne_star_sweep
 from ..variants import Variant
@@ -61,7 +62,7 @@ _AXES = (
 _TANGENTS = (Fraction(1, 2), Fraction(1, 3), Fraction(2, 3), Fraction(1, 4), Fraction(3, 4), Fraction(2, 5))
 
 
-class CertificateError(ValueError):
+class CertificateError(SymneError, ValueError):
     """A certificate file that cannot be read or does not describe an exact robot and state."""
 
 

@@ -27,6 +27,7 @@ import time
 
 import numpy as np
 
+from ..errors import ArgumentError
 from ..model import Robot
 from ..variants import Variant
 from .algebras import PolyAlgebra
@@ -116,9 +117,9 @@ def verify_variants(
     )
     variants = [str(Variant(v)) for v in (variants or Variant.all())]
     if not isinstance(jobs, int) or jobs < 1:
-        raise ValueError(f"jobs: expected a positive number of worker processes, got {jobs!r}")
+        raise ArgumentError(f"jobs: expected a positive number of worker processes, got {jobs!r}")
     if not isinstance(trials, int) or trials < 1:
-        raise ValueError(f"trials: expected a positive number of random points, got {trials!r}")
+        raise ArgumentError(f"trials: expected a positive number of random points, got {trials!r}")
     n = len(chain.joints)
 
     if engine == "symbolic":
@@ -166,18 +167,18 @@ def verify_variants(
 
 def _chain(dof, joints, robot, engine, formulation, backend, planar, derivative_rule):
     if engine not in ENGINES:
-        raise ValueError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
+        raise ArgumentError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
     if backend not in BACKENDS:
-        raise ValueError(f"backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
+        raise ArgumentError(f"backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
     if robot is not None:
         if not isinstance(robot, Robot):
-            raise ValueError(f"robot: expected a symne Robot, got {type(robot).__name__}")
+            raise ArgumentError(f"robot: expected a symne Robot, got {type(robot).__name__}")
         if dof is not None or joints is not None:
-            raise ValueError("robot: give either a robot or dof/joints, not both")
+            raise ArgumentError("robot: give either a robot or dof/joints, not both")
         if planar:
-            raise ValueError("planar: applies to general chains; a robot's planarity is detected")
+            raise ArgumentError("planar: applies to general chains; a robot's planarity is detected")
         if formulation not in ("world", "robot"):
-            raise ValueError("formulation: a robot is verified in its own frames (no --formulation)")
+            raise ArgumentError("formulation: a robot is verified in its own frames (no --formulation)")
         exact = exact_constants(robot)
         info = {
             "name": robot.name,
@@ -188,22 +189,22 @@ def _chain(dof, joints, robot, engine, formulation, backend, planar, derivative_
         }
         return RobotChain(exact), "robot", info
     if formulation not in FORMULATIONS:
-        raise ValueError(f"formulation: expected one of {', '.join(FORMULATIONS)}, got {formulation!r}")
+        raise ArgumentError(f"formulation: expected one of {', '.join(FORMULATIONS)}, got {formulation!r}")
     if joints is None:
         if dof is None:
-            raise ValueError("dof: give the number of joints (or joints, or a robot)")
+            raise ArgumentError("dof: give the number of joints (or joints, or a robot)")
         if isinstance(dof, bool) or not isinstance(dof, int) or dof < 1:
-            raise ValueError(f"dof: expected a positive number of joints, got {dof!r}")
+            raise ArgumentError(f"dof: expected a positive number of joints, got {dof!r}")
         joints = "R" * dof
     else:
         joints = check_joints(joints.upper() if isinstance(joints, str) else joints)
         if dof is not None and dof != len(joints):
-            raise ValueError(f"dof: {dof} does not match joints {joints!r} ({len(joints)} joints)")
+            raise ArgumentError(f"dof: {dof} does not match joints {joints!r} ({len(joints)} joints)")
     if formulation == "dh":
         if planar:
-            raise ValueError("planar: supported by the world formulation only")
+            raise ArgumentError("planar: supported by the world formulation only")
         if derivative_rule is not None:
-            raise ValueError("derivative_rule: applies to the world formulation only")
+            raise ArgumentError("derivative_rule: applies to the world formulation only")
         return DHChain(joints), "dh", None
     return WorldChain(joints, planar=planar, rule=derivative_rule or rigid_body_rule), "world", None
 

@@ -14,6 +14,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..errors import ArgumentError
 from .algebras import Witness
 
 # Primes below 2^31: a product of two residues fits in an int64 before it is
@@ -110,10 +111,10 @@ class PrimeFieldAlgebra:
 
     def __init__(self, trials: int = 2, seed: int = 0, assignment: dict | None = None):
         if trials < 1:
-            raise ValueError(f"trials: expected at least 1, got {trials}")
+            raise ArgumentError(f"trials: expected at least 1, got {trials}")
         self.primes = _primes_3_mod_4()[:trials]
         if len(self.primes) < trials:
-            raise ValueError(f"trials: at most {len(_primes_3_mod_4())} supported, got {trials}")
+            raise ArgumentError(f"trials: at most {len(_primes_3_mod_4())} supported, got {trials}")
         self.mod = np.array(self.primes, dtype=np.int64).reshape(-1, 1)
         self.trials = trials
         self._rng = np.random.default_rng(seed)
@@ -132,7 +133,7 @@ class PrimeFieldAlgebra:
         out = []
         for p in self.primes:
             if x.denominator % p == 0:
-                raise ValueError(f"constant {x}: its denominator is divisible by the prime {p}")
+                raise ArgumentError(f"constant {x}: its denominator is divisible by the prime {p}")
             out.append(x.numerator * pow(x.denominator, -1, p) % p)
         return np.array(out, dtype=np.int64).reshape(-1, 1)
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..dual import Dual
+from ..errors import ArgumentError
 
 INERTIA_FIELDS = ("xx", "yy", "zz", "xy", "xz", "yz")
 PARTS = ("all", "mass", "inertia")
@@ -83,7 +84,7 @@ ZERO_MATRIX = ((None,) * 3,) * 3
 
 def check_joints(joints: str) -> str:
     if not isinstance(joints, str) or not joints or set(joints) - {"R", "P"}:
-        raise ValueError(
+        raise ArgumentError(
             f"joints: expected letters R (revolute) and P (prismatic) such as 'RRPR', got {joints!r}"
         )
     return joints
@@ -91,6 +92,6 @@ def check_joints(joints: str) -> str:
 
 def check_part(massive, part, dof):
     if part not in PARTS:
-        raise ValueError(f"part: expected one of {', '.join(PARTS)}, got {part!r}")
+        raise ArgumentError(f"part: expected one of {', '.join(PARTS)}, got {part!r}")
     if massive is not None and not 0 <= massive < dof:
-        raise ValueError(f"massive: expected a link index 0..{dof - 1}, got {massive}")
+        raise ArgumentError(f"massive: expected a link index 0..{dof - 1}, got {massive}")
