@@ -6,13 +6,11 @@ non-interactive Agg backend, so plotting works on a headless machine.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 from ..errors import ArgumentError
+from ..files import atomic_path
 from .cases import GROUPS
-from .report import public_mode
 from .runner import BenchResult
 
 __all__ = ["PlotUnavailableError", "plot_scaling"]
@@ -157,15 +155,9 @@ def plot_scaling(result: BenchResult, path) -> Path:
     m = result.machine
     fig.suptitle(f"symne bench: median time per call, {m['cpu']} ({m['cores']} cores)", fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.985))
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=110, format="png")
-        os.chmod(tmp, public_mode())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        with atomic_path(path, suffix=".png") as tmp:
+            fig.savefig(tmp, dpi=110, format="png")
     finally:
         plt.close(fig)
     return path

@@ -7,10 +7,9 @@ beside the target, then renamed, so a failed run leaves no half-written PNG.
 
 from __future__ import annotations
 
-import os
-import tempfile
-
 import numpy as np
+
+from ..files import atomic_path
 
 __all__ = ["plot_scenario", "require_matplotlib"]
 
@@ -92,16 +91,9 @@ def plot_scenario(result, path: str, dpi: int = 120) -> str:
     fig.legend(handles, [f"joint {i + 1}" for i in range(n)], loc="outside right upper", fontsize=8)
 
     fig.suptitle(_title(summary), fontsize=11)
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(suffix=".png", prefix=".symne-plot-", dir=directory)
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=dpi, format="png")
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+        with atomic_path(path, suffix=".png") as tmp:
+            fig.savefig(tmp, dpi=dpi, format="png")
     finally:
         plt.close(fig)
     return path

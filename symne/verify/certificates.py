@@ -29,8 +29,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
@@ -38,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import SymneError
+from ..files import write_text_atomic
 from ..model import DH, Inertia, Joint, Link, Origin, Robot
 from ..recursion import ne_star_sweep
 from ..variants import Variant
@@ -257,16 +256,7 @@ def write_certificate(certificate: dict, path) -> Path:
     """Write atomically (temporary file, then rename): never a half-written certificate."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(certificate, f, indent=2)
-            f.write("\n")
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-    return path
+    return write_text_atomic(path, json.dumps(certificate, indent=2) + "\n")
 
 
 # --- checking ------------------------------------------------------------------------------
