@@ -12,6 +12,7 @@ the committed code stale.
 from __future__ import annotations
 
 import ast
+import os
 import sys
 from pathlib import Path
 
@@ -53,13 +54,28 @@ def _files_on_disk(package: Path) -> dict[str, bytes]:
     return out
 
 
+def robot_of(package: Path) -> str:
+    """The robot a package was generated from: a built-in name, or its file, found from the package."""
+    from ..loaders import names_a_file
+
+    robot = generated_with(package)["robot"]
+    if not names_a_file(robot):
+        return robot
+    # Recorded relative to the package folder (absolute paths stay as they are).
+    return os.path.normpath(os.path.join(package, robot))
+
+
 def check_package(package: Path) -> list[str]:
     """What differs between ``package`` and a fresh generation: one line per file (empty if up to date)."""
     from .package import render_files
 
     options = generated_with(package)
     expected = render_files(
-        options["robot"], targets=options["targets"], variant=options["variant"], cse=options["cse"]
+        robot_of(package),
+        targets=options["targets"],
+        variant=options["variant"],
+        cse=options["cse"],
+        package_dir=package,
     )
     expected = {name: text.encode("utf-8") for name, text in expected.items()}
     actual = _files_on_disk(package)
@@ -76,7 +92,7 @@ def regenerate_command(package: Path) -> str:
     parts = [
         "symne",
         "codegen",
-        options["robot"],
+        robot_of(package),
         "--out",
         str(package),
         "--target",

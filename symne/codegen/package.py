@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import os
 import sys
 from collections.abc import Callable, Iterable
 from pathlib import Path
@@ -53,13 +54,26 @@ def _variant(variant) -> Variant:
     return v
 
 
-def _robot(robot) -> tuple[Robot, str]:
-    """The robot, and how to name it so that ``python -m symne.codegen.check`` can load it again."""
-    if isinstance(robot, Robot):
-        return robot, robot.name
+def _robot(robot) -> Robot:
     from ..loaders import load_robot
 
-    return load_robot(robot), str(robot)
+    return load_robot(robot)
+
+
+def _argument(robot, package_dir=None) -> str:
+    """How the package names its robot, so that ``python -m symne.codegen.check`` can load it again.
+
+    A built-in name as it is; a robot file by its path relative to the
+    package folder ``package_dir``, so the check finds it from any working
+    directory (and after the project moves, as long as the two move together).
+    """
+    from ..loaders import names_a_file
+
+    if isinstance(robot, Robot):
+        return robot.name
+    if package_dir is None or not names_a_file(robot):
+        return str(robot)
+    return Path(os.path.relpath(os.path.abspath(robot), os.path.abspath(package_dir))).as_posix()
 
 
 def default_out_dir(robot: Robot) -> Path:
@@ -73,9 +87,14 @@ def render_files(
     variant="0001",
     cse: bool = True,
     progress: Progress | None = None,
+    package_dir=None,
 ) -> dict[str, str]:
-    """The files of the package for ``robot``, in memory: relative file name -> text."""
-    robot, argument = _robot(robot)
+    """The files of the package for ``robot``, in memory: relative file name -> text.
+
+    ``package_dir`` is the folder the package is meant for: a robot file is
+    recorded relative to it (see :func:`generate_package`).
+    """
+    robot, argument = _robot(robot), _argument(robot, package_dir)
     targets, variant = _targets(targets), _variant(variant)
     return _render(robot, argument, targets, variant, cse, progress)[0]
 
@@ -160,9 +179,10 @@ def generate_package(
         Unknown robot name or a bad robot file.
     """
     targets, variant = _targets(targets), _variant(variant)
-    robot, argument = _robot(robot)
-    out_dir = Path(out_dir) if out_dir is not None else default_out_dir(robot)
+    model = _robot(robot)
+    out_dir = Path(out_dir) if out_dir is not None else default_out_dir(model)
     check_output_dir(out_dir)  # before the expensive part
+    robot, argument = model, _argument(robot, out_dir)
     files, stage = _render(robot, argument, targets, variant, cse, progress, extra_steps=1)
     stage(f"write {out_dir}")
     return write_package(files, out_dir)

@@ -13,9 +13,17 @@ from ..model import Robot, RobotModelError
 from .toml_loader import dump_robot, load_toml, loads_robot
 from .urdf_loader import load_urdf
 
-__all__ = ["load_robot", "load_toml", "loads_robot", "dump_robot", "load_urdf"]
+__all__ = ["load_robot", "load_toml", "loads_robot", "dump_robot", "load_urdf", "names_a_file"]
 
 _EXTENSIONS = (".toml", ".urdf")
+
+
+def names_a_file(name_or_path) -> bool:
+    """True if :func:`load_robot` reads ``name_or_path`` as a file path, False for a built-in name."""
+    if isinstance(name_or_path, os.PathLike):
+        return True
+    text = str(name_or_path)
+    return bool(Path(text).suffix) or os.sep in text or "/" in text
 
 
 def load_robot(name_or_path, tip: str | None = None, base: str | None = None) -> Robot:
@@ -49,8 +57,7 @@ def load_robot(name_or_path, tip: str | None = None, base: str | None = None) ->
     text = os.fspath(name_or_path)
     path = Path(text)
     suffix = path.suffix.lower()
-    looks_like_path = isinstance(name_or_path, os.PathLike) or suffix or os.sep in text or "/" in text
-    if not looks_like_path:
+    if not names_a_file(name_or_path):
         if tip is not None or base is not None:
             raise RobotModelError(f"{text}: tip and base apply to URDF files only")
         return load_toml(_builtin.path(text))
