@@ -305,3 +305,62 @@ def test_deep_thread_compiles_what_the_default_recursion_limit_rejects():
     namespace = {}
     _in_deep_thread(lambda: exec(compile(source, "<deep>", "exec"), namespace))
     assert namespace["x"] == 1.5 * 60_000
+
+
+# --- a default run that finishes: the raw closed form in C only when small (issue 13, item 5) ---
+
+
+def test_every_line_of_the_table_fits_120_columns(run_2dof):
+    from symne.bench.report import WIDTH
+
+    assert WIDTH == 120
+    lines = format_table(run_2dof).splitlines()
+    assert max(len(line) for line in lines) <= WIDTH
+    assert any(line.startswith("  calls timed: ") and "symne.coriolis_matrix" in line for line in lines)
+
+
+def test_a_large_raw_closed_form_is_timed_in_numpy_and_not_compiled(tmp_path, monkeypatch):
+    pytest.importorskip("symengine")
+    import symne.bench.generated as generated
+
+    monkeypatch.setattr(generated, "RAW_C_MAX_OPS", 10)  # every raw closed form counts as large
+    options = BenchOptions(timing=TINY, work_dir=tmp_path, libraries=False, c_loop=True)
+    (robot,) = bench([random_dh_robot(2)], options).robots
+    raw = {c.backend: c for c in robot.cases if c.route == generated.ROUTE_CLOSED_RAW}
+    assert raw[generated.BACKEND_NUMPY].status == "ok"
+    for backend in (generated.BACKEND_C, generated.BACKEND_C_LOOP):
+        assert raw[backend].status == "skipped" and "--raw-c compiles it" in raw[backend].note
+    assert not list((tmp_path / f"{robot.robot}_raw").glob("*.c"))  # not even printed as C
+    record = next(r for r in robot.codegen if r["package"] == "raw")
+    assert "c_source_bytes" not in record and "(no C)" in record["summary"]
+
+
+def test_raw_c_compiles_it_anyway(tmp_path, monkeypatch):
+    pytest.importorskip("symengine")
+    pytest.importorskip("cffi")
+    import symne.bench.generated as generated
+    from symne.bench.c_loop import compiler
+
+    if compiler() is None:
+        pytest.skip("no C compiler")
+    monkeypatch.setattr(generated, "RAW_C_MAX_OPS", 10)
+    options = BenchOptions(timing=TINY, work_dir=tmp_path, libraries=False, c_loop=False, raw_c=True)
+    (robot,) = bench([random_dh_robot(2)], options).robots
+    raw = {c.backend: c for c in robot.cases if c.route == generated.ROUTE_CLOSED_RAW}
+    assert raw[generated.BACKEND_C].status == "ok"
+
+
+def test_progress_lines_carry_the_time_and_a_long_step_is_not_silent(capsys):
+    import time
+
+    from symne.cli.bench import _Progress
+
+    with _Progress(enabled=True, every=0.05) as say:
+        say("compiling something big")
+        time.sleep(0.4)
+    lines = capsys.readouterr().err.splitlines()
+    assert lines[0] == "  [    0 s] compiling something big"
+    assert any(line.endswith("... still running: compiling something big") for line in lines[1:])
+    with _Progress(enabled=False) as say:
+        say("quiet")
+    assert capsys.readouterr().err == ""

@@ -27,6 +27,7 @@ import numpy as np
 
 from .. import __version__
 from ..codegen import forget_package, import_package
+from ..codegen.render import identifier
 from ..model import Robot
 from .c_loop import OVERHEAD, CLoopCase, CLoopUnavailableError, compiler, run_c_loop
 from .cases import CHECK_TOLERANCE, Case, CaseResult, Reference, State, check_output, skipped
@@ -52,6 +53,13 @@ BACKEND_C_LOOP = "generated C, C loop"
 BACKENDS = (BACKEND_NUMPY, BACKEND_C, BACKEND_C_LOOP)
 
 RAW, CSE = "raw", "cse"
+
+#: The raw closed form is compiled to C by default only up to this many
+#: operations: gcc's time and memory grow faster than the function's size
+#: (lwr3's 302 700 operations take it about 5 minutes and 3 GB, twice: once
+#: for the extension, once for the C loop), while interpreting the same code
+#: in NumPy -- the paper's setting -- costs seconds.  ``raw_c`` lifts the cap.
+RAW_C_MAX_OPS = 40_000
 
 
 @dataclass(frozen=True)
@@ -126,21 +134,25 @@ def _failed(spec: Spec, backend: str, note: str) -> CaseResult:
     return CaseResult(spec.group, spec.routine, spec.route, backend, "failed", note)
 
 
-def _write_package(robot: Robot, out_dir: Path, routines: list[str], cse: bool) -> Path:
-    """A package holding only ``routines``, written the way :func:`symne.codegen.generate_package` does.
+def _derive(robot: Robot, routines: list[str], cse: bool) -> list:
+    """The routines of a package holding only ``routines``, derived as ``generate_package`` does.
 
     ``generate_package`` always writes every routine, and at N = 10 the
     closed-form ones alone would take hours; the benchmark needs the NE*
     routines there, so it drives the same stages (derive, print, write) with a
     list of routine names.
     """
-    from ..codegen.output import write_package
-    from ..codegen.render import TARGETS, PackageMeta, render_package
     from ..codegen.routines import build_routines
     from ..codegen.terms import SymbolicDynamics
 
-    dynamics = SymbolicDynamics(robot, "0001")
-    built = build_routines(dynamics, cse=cse, names=routines)
+    return build_routines(SymbolicDynamics(robot, "0001"), cse=cse, names=routines)
+
+
+def _write_package(robot: Robot, out_dir: Path, built: list, cse: bool, targets: tuple[str, ...]) -> Path:
+    """Print the derived routines ``built`` for ``targets`` and write them as a package."""
+    from ..codegen.output import write_package
+    from ..codegen.render import PackageMeta, render_package
+
     meta = PackageMeta(
         version=__version__,
         robot=robot.name,
@@ -150,7 +162,7 @@ def _write_package(robot: Robot, out_dir: Path, routines: list[str], cse: bool) 
         joint_types=robot.joint_types,
         variant="0001",
         cse=cse,
-        targets=TARGETS,
+        targets=targets,
     )
     return write_package(render_package(meta, built), out_dir)
 
@@ -227,7 +239,10 @@ def _summary(kind: str, record: dict) -> str:
         parts.append(f"C extension built in {record['c_build_seconds']:.1f} s")
     if "numpy_import_seconds" in record:
         parts.append(f"NumPy module imported in {record['numpy_import_seconds']:.1f} s")
-    parts.append(f"C source {record['c_source_bytes'] / 1e3:.0f} kB")
+    if "c_source_bytes" in record:
+        parts.append(f"C source {record['c_source_bytes'] / 1e3:.0f} kB")
+    else:
+        parts.append(f"NumPy source {record['numpy_source_bytes'] / 1e3:.0f} kB (no C)")
     return "; ".join(parts) + f"; operations: {ops}"
 
 
@@ -238,23 +253,31 @@ def _package_cases(robot, kind, specs, folder, checks, state, options, say, resu
     arguments = {s.name: s.arguments for s in CATALOGUE}
     names = list(dict.fromkeys(s.routine for s in specs))
     out_dir = folder / f"{robot.name}_{kind}"
-    say(f"{robot.name}: generating the {kind} package ({', '.join(names)})")
+    how = "the raw closed form, no CSE: the longest step" if kind == RAW else f"{len(names)} routines, CSE"
+    say(f"{robot.name}: deriving and printing the {kind} package ({how})")
     record: dict = {"package": kind, "cse": kind == CSE, "routines": names}
     wall, cpu = time.perf_counter(), time.process_time()
     try:
-        path = _write_package(robot, out_dir, names, cse=kind == CSE)
+        built = _derive(robot, names, cse=kind == CSE)
+        ops = max(r.ops_after_cse for r in built)
+        compiled = kind == CSE or options.raw_c or ops <= RAW_C_MAX_OPS
+        path = _write_package(robot, out_dir, built, kind == CSE, ("numpy", "c") if compiled else ("numpy",))
     except Exception as exc:  # noqa: BLE001 - reported per case
         note = f"code generation failed: {type(exc).__name__}: {exc}".splitlines()[0][:200]
         result.cases += [_failed(s, b, note) for s in specs for b in BACKENDS]
         return
     record["generate_seconds"] = time.perf_counter() - wall
     record["generate_cpu_seconds"] = time.process_time() - cpu
-    prefix = next(p.name[: -len("_dynamics.c")] for p in path.glob("*_dynamics.c"))
-    source, header = path / f"{prefix}_dynamics.c", path / f"{prefix}_dynamics.h"
-    record["c_source_bytes"] = source.stat().st_size
     record["numpy_source_bytes"] = (path / "numpy_backend.py").stat().st_size
+    prefix = identifier(robot.name)
+    source, header = path / f"{prefix}_dynamics.c", path / f"{prefix}_dynamics.h"
+    if compiled:
+        record["c_source_bytes"] = source.stat().st_size
     module_name = f"_symne_bench_{prefix}_{kind}_{robot.fingerprint()}"
     forget_package(module_name)
+    megabytes = record["numpy_source_bytes"] / 1e6
+    if megabytes > 1:
+        say(f"{robot.name}: importing the {kind} package's NumPy module ({megabytes:.1f} MB)")
     t = time.perf_counter()
     try:
         package = _load_package(path, module_name, result.notes)
@@ -281,7 +304,15 @@ def _package_cases(robot, kind, specs, folder, checks, state, options, say, resu
             )
             for s in specs
         ]
-        say(f"{robot.name}: building the C extension of the {kind} package (cffi)")
+    if not compiled:
+        note = (
+            f"the raw closed form has {ops:,} operations: compiling it takes gcc minutes and GBs "
+            f"(default cap {RAW_C_MAX_OPS:,}); --raw-c compiles it"
+        )
+        result.cases += [_skip(s, b, note) for s in specs for b in (BACKEND_C, BACKEND_C_LOOP)]
+    elif package is not None:
+        kb = record["c_source_bytes"] / 1e3
+        say(f"{robot.name}: building the C extension of the {kind} package ({kb:.0f} kB of C, cffi)")
         t = time.perf_counter()
         try:
             with _environment("SYMNE_BUILD_DIR", str(folder / "build")):
@@ -307,6 +338,8 @@ def _package_cases(robot, kind, specs, folder, checks, state, options, say, resu
     record["summary"] = _summary(kind, record)
     result.codegen.append(record)
 
+    if not compiled:
+        return
     if not options.c_loop:
         result.cases += [_skip(s, BACKEND_C_LOOP, "C loop not requested (--no-c-loop)") for s in specs]
         return
@@ -327,7 +360,8 @@ def _package_cases(robot, kind, specs, folder, checks, state, options, say, resu
     ]
 
     def run_loop(say) -> list[CaseResult]:
-        say(f"{robot.name}: compiling and running the C loop of the {kind} package")
+        kb = record["c_source_bytes"] / 1e3
+        say(f"{robot.name}: compiling ({kb:.0f} kB of C) and running the C loop of the {kind} package")
         t = time.perf_counter()
         try:
             measured = run_c_loop(

@@ -1,16 +1,19 @@
 """The benchmark's text table, in the spirit of the paper's Fig. 3, and its JSON file.
 
-One block per robot and group: function, calls timed, total time, time per
-call (median), ratio to the fastest case of the group, and the check error.
+One block per robot and group: route, backend, calls timed, time per call
+(median and best), ratio to the fastest case of the group, and the check
+error; the library calls timed are named under each group, the generated
+functions in the code-generation lines.  Every line fits :data:`WIDTH`
+columns; the JSON file has everything (function names, total times).
 """
 
 from __future__ import annotations
 
 import json
-import os
-import tempfile
+import textwrap
 from pathlib import Path
 
+from ..files import write_text_atomic
 from .cases import GROUPS, CaseResult
 from .runner import BenchResult, RobotResult
 
@@ -33,6 +36,22 @@ PAPER = {
 }
 
 
+#: Columns of the text table: every line fits a 120-column terminal.
+WIDTH = 120
+
+
+def _wrap(text: str, indent: str = "", more: str = "    ") -> list[str]:
+    """``text`` as lines of at most :data:`WIDTH` columns, continuation lines indented by ``more``."""
+    return textwrap.wrap(
+        text,
+        WIDTH,
+        initial_indent=indent,
+        subsequent_indent=indent + more,
+        break_long_words=False,
+        break_on_hyphens=False,
+    ) or [indent]
+
+
 def format_seconds(t: float | None) -> str:
     """``1.23 us``-style, three significant digits."""
     if t is None:
@@ -48,62 +67,81 @@ def _fastest(cases: list[CaseResult]) -> float | None:
     return min(times) if times else None
 
 
+_GENERATED = ("generated",)
+
+
+def _case_table(cases: list[CaseResult]) -> list[str]:
+    """The timed and failed cases of one group, fastest first, in at most :data:`WIDTH` columns."""
+    fastest = _fastest(cases)
+    shown = [c for c in cases if c.status == "ok" and c.timing is not None]
+    shown.sort(key=lambda c: c.timing.per_call)
+    shown += [c for c in cases if c.status == "failed"]
+    if not shown:
+        return []
+    w_backend = max([len(c.backend) for c in shown] + [7])
+    numbers = f"  {'calls':>8}  {'per call':>8}  {'best':>8}  {'ratio':>8}  {'check':>5}"
+    # The route column takes what is left; a longer route wraps within it.
+    room = WIDTH - 2 - 2 - w_backend - len(numbers)
+    w_route = min(max([len(c.route) for c in shown] + [5]), room)
+    lines = [f"  {'route':<{w_route}}  {'backend':<{w_backend}}{numbers}"]
+    for c in shown:
+        route = textwrap.wrap(c.route, w_route, break_long_words=False) or [""]
+        head = f"  {route[0]:<{w_route}}  {c.backend:<{w_backend}}"
+        if c.status != "ok":
+            lines += _wrap(f"{head}  {c.status}: {c.note} ({c.function})", more=" " * (4 + w_route))
+        else:
+            t = c.timing
+            error = "-" if c.error is None else f"{c.error:.0e}"
+            lines.append(
+                f"{head}  {t.calls:>8}  {format_seconds(t.per_call):>8}  {format_seconds(t.best):>8}  "
+                f"{t.per_call / fastest:>7.1f}x  {error:>5}"
+            )
+        lines += [f"  {part}" for part in route[1:]]
+    calls = dict.fromkeys(c.function for c in shown if not c.backend.startswith(_GENERATED))
+    if calls:
+        lines += _wrap("calls timed: " + "; ".join(calls), "  ")
+    return lines
+
+
 def _robot_block(r: RobotResult) -> list[str]:
     caps = ", ".join(f"{k} {v}" for k, v in r.limits.items())
-    lines = [f"== {r.robot} (N = {r.dof}, fingerprint {r.fingerprint}; {caps}) =="]
+    lines = _wrap(f"== {r.robot} (N = {r.dof}, fingerprint {r.fingerprint}; {caps}) ==")
     for key, title in GROUPS.items():
         cases = [c for c in r.cases if c.group == key]
         if not cases:
             continue
-        fastest = _fastest(cases)
-        shown = [c for c in cases if c.status == "ok" and c.timing is not None]
-        shown.sort(key=lambda c: c.timing.per_call)
-        shown += [c for c in cases if c.status == "failed"]
-        w_route = max([len(c.route) for c in shown] + [5])
-        w_backend = max([len(c.backend) for c in shown] + [7])
         lines.append("")
         lines.append(title)
-        if shown:
-            lines.append(
-                f"  {'route':<{w_route}}  {'backend':<{w_backend}}  {'calls':>8}  {'total':>8}  "
-                f"{'per call':>9}  {'best':>9}  {'ratio':>8}  {'check':>6}  function"
-            )
-        for c in shown:
-            head = f"  {c.route:<{w_route}}  {c.backend:<{w_backend}}"
-            if c.status != "ok":
-                lines.append(f"{head}  {c.status}: {c.note}  ({c.function})")
-                continue
-            t = c.timing
-            ratio = t.per_call / fastest
-            error = "-" if c.error is None else f"{c.error:.0e}"
-            lines.append(
-                f"{head}  {t.calls:>8}  {format_seconds(t.total):>8}  {format_seconds(t.per_call):>9}  "
-                f"{format_seconds(t.best):>9}  {ratio:>7.1f}x  {error:>6}  {c.function}"
-            )
+        lines += _case_table(cases)
         # Skipped cases, one line per reason, so a missing library or a size cap reads once.
-        reasons: dict[str, list[str]] = {}
+        reasons: dict[str, dict[str, list[str]]] = {}
         for c in cases:
             if c.status == "skipped":
-                reasons.setdefault(c.note, []).append(c.route)
+                reasons.setdefault(c.note, {}).setdefault(c.route, []).append(c.backend)
         for note, routes in reasons.items():
-            lines.append(f"  skipped, {len(routes)} cases ({'; '.join(dict.fromkeys(routes))}): {note}")
+            count = sum(len(b) for b in routes.values())
+            which = "; ".join(
+                " / ".join(b) if route in ("", "-") else f"{route} in {' / '.join(b)}"
+                for route, b in routes.items()
+            )
+            lines += _wrap(f"skipped, {count} case{'s' if count > 1 else ''} ({which}): {note}", "  ")
     if r.codegen:
         lines.append("")
         lines.append("code generation (one run each) and operation counts")
         for rec in r.codegen:
-            lines.append("  " + rec.get("summary", json.dumps(rec)))
+            lines += _wrap(rec.get("summary", json.dumps(rec)), "  ")
     for note in r.notes:
-        lines.append(f"note: {note}")
+        lines += _wrap(f"note: {note}")
     return lines
 
 
 def paper_comparison(result: BenchResult) -> list[str]:
     """The paper's 20x beside the matching ratios of this run (robots with both cases)."""
     paper_ratio = PAPER["closed_form_seconds"] / PAPER["ne_star_seconds"]
-    lines = [
+    lines = _wrap(
         f"paper (Sect. V, {PAPER['machine']}): closed-form C {PAPER['closed_form_seconds']} s, "
         f"{PAPER['ne_star_calls']} NE* calls {PAPER['ne_star_seconds']} s: {paper_ratio:.1f}x"
-    ]
+    )
     for r in result.robots:
         by_key = {
             (c.backend, c.route): c.timing.per_call
@@ -140,7 +178,7 @@ def paper_comparison(result: BenchResult) -> list[str]:
         for label, closed, recursive in pairs:
             if closed in by_key and recursive in by_key:
                 a, b = by_key[closed], by_key[recursive]
-                lines.append(
+                lines += _wrap(
                     f"{r.robot} (N = {r.dof}), {label}: closed form {format_seconds(a)}, "
                     f"NE* {format_seconds(b)}: {a / b:.1f}x"
                 )
@@ -192,20 +230,27 @@ def scaling_table(result: BenchResult) -> list[str]:
         "raw gen CPU",
         "CSE gen CPU",
     )
-    width = max(len(head[0]), *(len(row[0]) for row in rows))
 
     def cell(v):
         if v is None:
             return "-"
         return f"{v:.1f} s" if isinstance(v, float) else f"{v:,}"
 
+    cells = [[row[0], *(cell(v) for v in row[1:-1])] for row in rows]
+    widths = [max(len(h), *(len(c[k]) for c in cells)) for k, h in enumerate(head)]
+
+    def line(values) -> str:
+        first, *rest = zip(values, widths, strict=True)
+        return "  " + f"{first[0]:<{first[1]}}" + "".join(f"  {v:>{w}}" for v, w in rest)
+
     lines = [
         "operations per generated function (C: Christoffel closed form; C*: NE*), code-generation CPU time",
-        "  " + f"{head[0]:<{width}}" + "".join(f"  {h:>13}" for h in head[1:]),
+        line(head),
     ]
-    for *row, ne_only in rows:
-        mark = " (NE* only)" if ne_only else ""
-        lines.append("  " + f"{row[0]:<{width}}" + "".join(f"  {cell(v):>13}" for v in row[1:]) + mark)
+    for row, c in zip(rows, cells, strict=True):
+        lines.append(line(c) + (" *" if row[-1] else ""))
+    if any(row[-1] for row in rows):
+        lines.append("  * NE* only: the closed form is past --closed-form-max-dof")
     return lines
 
 
@@ -214,10 +259,13 @@ def format_table(result: BenchResult) -> str:
     m = result.machine
     versions = ", ".join(f"{k} {v}" for k, v in m["versions"].items())
     lines = [
-        f"symne bench on {m['cpu']} ({m['cores']} cores, {m['machine']}, {m['system']}); {versions}",
-        f"each time: median of {result.options['repeat']} repetitions of at least "
-        f"{result.options['min_time']:g} s after a warm-up (best: the fastest repetition); "
-        "ratio: of medians, to the fastest of its group; check: relative error against symne's numeric API",
+        *_wrap(f"symne bench on {m['cpu']} ({m['cores']} cores, {m['machine']}, {m['system']}); {versions}"),
+        *_wrap(
+            f"each time: median of {result.options['repeat']} repetitions of at least "
+            f"{result.options['min_time']:g} s after a warm-up (best: the fastest repetition); "
+            "ratio: of medians, to the fastest of its group; "
+            "check: relative error against symne's numeric API"
+        ),
         "",
     ]
     for r in result.robots:
@@ -230,27 +278,9 @@ def format_table(result: BenchResult) -> str:
     return "\n".join(lines) + "\n"
 
 
-def public_mode() -> int:
-    """The mode a plain ``open()`` would give a new file (mkstemp's files are private)."""
-    umask = os.umask(0)
-    os.umask(umask)
-    return 0o666 & ~umask
-
-
 def write_json(result: BenchResult, path) -> Path:
     """Write the run as JSON, atomically (a temporary file renamed into place)."""
-    path = Path(path)
-    text = json.dumps(result.to_dict(), indent=2, allow_nan=False)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text + "\n")
-        os.chmod(tmp, public_mode())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return write_text_atomic(path, json.dumps(result.to_dict(), indent=2, allow_nan=False) + "\n")
 
 
 def read_json(path) -> BenchResult:

@@ -55,6 +55,11 @@ class BenchOptions:
         operations in ``C`` at N = 5, 3.5 million at N = 6).
     generated_max_dof : int
         Largest N for generated code of the NE* routes.
+    raw_c : bool
+        Compile the raw closed form to C however large it is.  By default it
+        is compiled only up to :data:`~symne.bench.generated.RAW_C_MAX_OPS`
+        operations, and timed in generated NumPy (the paper's interpreted
+        setting) at every size up to ``raw_max_dof``.
     c_loop : bool
         Also time the generated C inside a compiled C loop.
     libraries : bool
@@ -70,6 +75,7 @@ class BenchOptions:
     closed_form_max_dof: int = 7
     raw_max_dof: int = 7
     generated_max_dof: int = 12
+    raw_c: bool = False
     c_loop: bool = True
     libraries: bool = True
     seed: int = 0
@@ -155,6 +161,7 @@ def _options_dict(options: BenchOptions) -> dict:
         "closed_form_max_dof": options.closed_form_max_dof,
         "raw_max_dof": options.raw_max_dof,
         "generated_max_dof": options.generated_max_dof,
+        "raw_c": options.raw_c,
         "c_loop": options.c_loop,
         "libraries": options.libraries,
         "seed": options.seed,

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import threading
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -13,6 +15,49 @@ from ._common import UserError
 # Raw closed form of a dense random chain: 360 000 operations in C at N = 5
 # (20 s to derive, minutes to compile), 3.5 million at N = 6 (6 min to derive).
 CHAIN_RAW_MAX_DOF = 5
+
+
+class _Progress:
+    """Progress lines on stderr, each with the seconds since the start.
+
+    A step that runs long (a compiler on a large function) gets a line every
+    ``every`` seconds saying it is still running, so the run never goes
+    silent for minutes.
+    """
+
+    def __init__(self, enabled: bool, every: float = 30.0):
+        self.enabled, self.every = enabled, every
+        self.start = self.last = time.monotonic()
+        self.message = ""
+        self._stop = threading.Event()
+        self._lock = threading.Lock()
+        self._thread = threading.Thread(target=self._beat, name="symne-bench-progress", daemon=True)
+
+    def __enter__(self):
+        if self.enabled:
+            self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join()
+
+    def _say(self, text: str) -> None:
+        click.echo(f"  [{time.monotonic() - self.start:5.0f} s] {text}", err=True)
+        self.last = time.monotonic()
+
+    def __call__(self, message: str) -> None:
+        if self.enabled:
+            with self._lock:
+                self.message = message
+                self._say(message)
+
+    def _beat(self) -> None:
+        while not self._stop.wait(min(1.0, self.every / 2)):
+            with self._lock:
+                if self.message and time.monotonic() - self.last >= self.every:
+                    self._say(f"... still running: {self.message}")
 
 
 def _writable(path: Path, option: str) -> Path:
@@ -57,6 +102,12 @@ def _writable(path: Path, option: str) -> Path:
     show_default=True,
     help="Largest N for generated NE* code.",
 )
+@click.option(
+    "--raw-c",
+    is_flag=True,
+    help="Also compile the raw closed form to C when it is large (lwr3: 5 minutes and 3 GB of gcc, twice); "
+    "by default only the small ones are compiled, and every one is timed in NumPy, as in the paper.",
+)
 @click.option("--no-c-loop", is_flag=True, help="Skip timing generated C inside a C loop.")
 @click.option("--no-libraries", is_flag=True, help="Skip Pinocchio and the Robotics Toolbox.")
 @click.option(
@@ -79,6 +130,7 @@ def bench(
     closed_form_max_dof,
     raw_max_dof,
     generated_max_dof,
+    raw_c,
     no_c_loop,
     no_libraries,
     seed,
@@ -124,6 +176,7 @@ def bench(
         closed_form_max_dof=closed_form_max_dof,
         raw_max_dof=closed_form_max_dof if raw_max_dof is None else raw_max_dof,
         generated_max_dof=generated_max_dof,
+        raw_c=raw_c,
         c_loop=not no_c_loop,
         libraries=not no_libraries,
         seed=seed,
@@ -134,11 +187,8 @@ def bench(
         (random_dh_robot(n, seed), chain_options) for n in dofs
     ]
 
-    def progress(message):
-        if not quiet:
-            click.echo(f"  {message}", err=True)
-
-    result = run_bench(robots, options, progress)
+    with _Progress(enabled=not quiet) as progress:
+        result = run_bench(robots, options, progress)
     click.echo(format_table(result), nl=False)
     if json_path is not None:
         write_json(result, json_path)
