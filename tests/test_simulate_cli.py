@@ -130,3 +130,43 @@ def test_cli_numbers_match_the_library(capsys):
     ).summary
     assert s["detection_time"] == lib["detection_time"]
     np.testing.assert_array_equal(s["peak_residual_per_joint"], lib["peak_residual_per_joint"])
+
+
+def test_prismatic_joints_are_reported_in_mm_and_newtons(capsys):
+    # stanford's joint 3 slides: its error is in mm and its residual and threshold in N, the others in
+    # mrad and N m (issue 13, item 10).
+    code, out, _ = _run(capsys, "simulate", "stanford", *SHORT)
+    assert code == 0
+    assert "thresholds 1 N m (revolute), 1 N (prismatic)" in out
+    assert "peak tracking error, revolute joints: " in out and " mrad, before the fault " in out
+    assert "peak tracking error, prismatic joint: " in out and " mm, before the fault " in out
+    assert "mrad or mm" not in out
+    residual = next(line for line in out.splitlines() if "peak residual while fault-free" in line)
+    assert residual.endswith(" N (prismatic)") and " N m (revolute), " in residual
+    code, out, _ = _run(capsys, "simulate", "stanford", "--scenario", "actuator", "--joint", "3", *SHORT)
+    assert code == 0 and "fault: joint 3 loses its force" in out
+    code, out, _ = _run(capsys, "simulate", "lwr3", *SHORT)
+    assert "peak tracking error " in out and " mrad, before the fault " in out and "(revolute)" not in out
+
+
+def test_the_per_joint_summary_fields_match_the_maxima(capsys):
+    code, out, _ = _run(capsys, "simulate", "stanford", "--json", *SHORT)
+    s = json.loads(out)
+    assert code == 0 and s["joint_types"] == "RRPRRR"
+    assert max(s["final_tracking_error_per_joint"]) == s["final_tracking_error"]
+    assert max(s["peak_tracking_error_before_fault_per_joint"]) == s["peak_tracking_error_before_fault"]
+    assert max(s["peak_residual_fault_free_per_joint"]) == s["peak_residual_fault_free"]
+
+
+def test_every_option_of_every_command_has_help_text():
+    import click
+
+    from symne.cli import cli
+
+    missing = [
+        f"{name} --{p.name}"
+        for name, command in cli.commands.items()
+        for p in command.params
+        if isinstance(p, click.Option) and not p.help
+    ]
+    assert "simulate" in cli.commands and missing == []

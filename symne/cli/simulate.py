@@ -96,7 +96,13 @@ def _check_plot_target(path: str) -> None:
 @click.option(
     "--point", help="Collision point X,Y,Z in the link frame, m (default: the link's centre of mass)."
 )
-@click.option("--profile", type=click.Choice(["step", "pulse"]), default="step", show_default=True)
+@click.option(
+    "--profile",
+    type=click.Choice(["step", "pulse"]),
+    default="step",
+    show_default=True,
+    help="Collision: the full force throughout the window (step), or a half sine over it (pulse).",
+)
 @click.option(
     "--scale",
     "actuator_scale",
@@ -111,9 +117,16 @@ def _check_plot_target(path: str) -> None:
     type=float,
     default=0.0,
     show_default=True,
-    help="Actuator fault: torque offset, N m.",
+    help="Actuator fault: torque offset, N m (a force in N for a prismatic joint).",
 )
-@click.option("--trajectory", type=click.Choice(["sine", "quintic"]), default="sine", show_default=True)
+@click.option(
+    "--trajectory",
+    type=click.Choice(["sine", "quintic"]),
+    default="sine",
+    show_default=True,
+    help="Motion tracked: every joint swings from rest, 0.4 rad or 0.05 m each way (sine), or moves rest to "
+    "rest by twice that over the whole run (quintic).",
+)
 @click.option("--kp", help="Controller K_P: a number or one per joint (default: scaled by M, 30 rad/s).")
 @click.option("--kd", help="Controller K_D: a number or one per joint.")
 @click.option("--lam", help="Controller Lambda: a number or one per joint (default 10).")
@@ -121,7 +134,10 @@ def _check_plot_target(path: str) -> None:
     "--observer-gain", default="50", show_default=True, help="Observer K_I in 1/s, or one per joint."
 )
 @click.option(
-    "--threshold", default="1", show_default=True, help="Residual threshold, N m: a number or one per joint."
+    "--threshold",
+    default="1",
+    show_default=True,
+    help="Residual threshold, N m (N for prismatic joints): a number or one per joint.",
 )
 @click.option(
     "--ctqd",
@@ -151,7 +167,6 @@ def simulate(robot, plot_path, as_json, backend, **options):
     from ..control.scenarios import Scenario, run_scenario
 
     model = load_robot(robot)
-    n = model.dof
     if plot_path is not None:
         _check_plot_target(plot_path)
     fields = dict(options)
@@ -178,7 +193,7 @@ def simulate(robot, plot_path, as_json, backend, **options):
     if as_json:
         click.echo(json.dumps(summary, indent=2))
     else:
-        click.echo(_report(summary, n, _error_unit(model)))
+        click.echo(_report(summary))
 
 
 def _progress_bar(scenario):
@@ -199,17 +214,56 @@ def _joints(joints) -> str:
     return ", ".join(str(j) for j in joints) if joints else "none"
 
 
-def _error_unit(robot) -> str:
-    types = {j.type for j in robot.joints}
-    return "mrad" if types == {"revolute"} else "mm" if types == {"prismatic"} else "mrad or mm"
+#: Units of a revolute (R) and a prismatic (P) joint: its tracking error (shown in milli-units) and its
+#: torque or force.
+_ERROR_UNIT = {"R": "mrad", "P": "mm"}
+_FORCE_UNIT = {"R": "N m", "P": "N"}
+_KIND = {"R": "revolute", "P": "prismatic"}
 
 
-def _report(s: dict, n: int, unit: str) -> str:
+def _by_kind(values, types: str, text) -> str:
+    """``values`` (one per joint) as text, revolute and prismatic joints apart, each with its unit.
+
+    ``text(values, kind)`` formats the values of one kind.  One kind: ``"1.2 N m"``; both:
+    ``"1.2 N m (revolute), 3 N (prismatic)"``.
+    """
+    parts = []
+    for kind in "RP":
+        mine = [v for v, t in zip(values, types, strict=True) if t == kind]
+        if mine:
+            parts.append((kind, text(mine, kind)))
+    if len(parts) == 1:
+        return parts[0][1]
+    return ", ".join(f"{t} ({_KIND[k]})" for k, t in parts)
+
+
+def _tracking_lines(s: dict, types: str, faulty: bool) -> list[str]:
+    """Peak tracking error, before the fault and at the end: mrad for revolute joints, mm for prismatic."""
+    peak = s["peak_tracking_error_per_joint"]
+    before = s["peak_tracking_error_before_fault_per_joint"] if faulty else None
+    final = s["final_tracking_error_per_joint"]
+    lines = []
+    for kind in "RP":
+        index = [i for i, t in enumerate(types) if t == kind]
+        if not index:
+            continue
+        text = f"{1e3 * max(peak[i] for i in index):.3g} {_ERROR_UNIT[kind]}"
+        if before is not None:
+            text += f", before the fault {1e3 * max(before[i] for i in index):.3g}"
+        text += f", at the end {1e3 * max(final[i] for i in index):.3g}"
+        which = "" if set(types) == {kind} else f", {_KIND[kind]} joint{'s' if len(index) > 1 else ''}"
+        lines.append(f"  peak tracking error{which}: {text}" if which else f"  peak tracking error {text}")
+    return lines
+
+
+def _report(s: dict) -> str:
+    n, types = s["dof"], s["joint_types"]
+    force = lambda values, kind: f"{_short(values)} {_FORCE_UNIT[kind]}"  # noqa: E731
     lines = [f"{s['robot']} ({n} DOF): {s['duration']:g} s at {1 / s['dt']:g} Hz, {s['trajectory']} motion"]
     lines.append(
         f"  passivity controller (eq. 25, one NE* sweep), "
         f"observer K_I = {_short(s['gains']['observer'])} 1/s, "
-        f"thresholds {_short(s['thresholds'])} N m, dynamics: {s['backend']}"
+        f"thresholds {_by_kind(s['thresholds'], types, force)}, dynamics: {s['backend']}"
     )
     fault = s["fault"]
     if fault is None:
@@ -222,9 +276,10 @@ def _report(s: dict, n: int, unit: str) -> str:
         )
     else:
         if fault["scale"] == 0 and fault["bias"] == 0:
-            what = "loses its torque"
+            what = "loses its torque" if types[fault["joint"] - 1] == "R" else "loses its force"
         else:
-            what = f"delivers {fault['scale']:g} x command + {fault['bias']:g} N m"
+            unit = _FORCE_UNIT[types[fault["joint"] - 1]]
+            what = f"delivers {fault['scale']:g} x command + {fault['bias']:g} {unit}"
         lines.append(f"  fault: joint {fault['joint']} {what}, {fault['start']:.3f}-{fault['end']:.3f} s")
     if fault is not None:
         if s["detected"]:
@@ -246,17 +301,13 @@ def _report(s: dict, n: int, unit: str) -> str:
                 f"  joints beyond link {fault['link']} (cannot feel it): {_joints(beyond)}, "
                 f"quiet: {_joints(quiet)}"
             )
-    lines.append(
-        f"  peak tracking error {1e3 * s['peak_tracking_error']:.3g} {unit}"
-        + (
-            f", before the fault {1e3 * s['peak_tracking_error_before_fault']:.3g}"
-            if fault is not None and s["peak_tracking_error_before_fault"] is not None
-            else ""
-        )
-        + f", at the end {1e3 * s['final_tracking_error']:.3g}"
+    lines += _tracking_lines(
+        s, types, fault is not None and s["peak_tracking_error_before_fault"] is not None
     )
     if s["peak_residual_fault_free"] is not None:
-        lines.append(f"  peak residual while fault-free: {s['peak_residual_fault_free']:.2e} N m")
+        peak = lambda values, kind: f"{max(values):.2e} {_FORCE_UNIT[kind]}"  # noqa: E731
+        residual = _by_kind(s["peak_residual_fault_free_per_joint"], types, peak)
+        lines.append(f"  peak residual while fault-free: {residual}")
     alarms = s["false_alarms"]
     if alarms:
         first = ", ".join(f"joint {a['joint']} at {a['time']:.3f} s" for a in alarms[:5])

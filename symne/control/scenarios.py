@@ -277,6 +277,7 @@ def _summarise(robot, sc, log, result, thresholds, gains, fault, kp, kd, lam) ->
     summary = {
         "robot": robot.name,
         "dof": robot.dof,
+        "joint_types": robot.joint_types,  # R: errors in rad, torques in N m; P: m and N
         "scenario": sc.kind,
         "duration": float(t[-1]),
         "dt": float(log.dt),
@@ -287,8 +288,11 @@ def _summarise(robot, sc, log, result, thresholds, gains, fault, kp, kd, lam) ->
         "peak_tracking_error": float(err.max()),
         "peak_tracking_error_per_joint": err.max(axis=0).tolist(),
         "peak_tracking_error_before_fault": float(err[pre].max()) if pre.any() else None,
+        "peak_tracking_error_before_fault_per_joint": err[pre].max(axis=0).tolist() if pre.any() else None,
         "final_tracking_error": float(err[-1].max()),
+        "final_tracking_error_per_joint": err[-1].tolist(),
         "peak_residual_fault_free": float(np.abs(r[pre]).max()) if pre.any() else None,
+        "peak_residual_fault_free_per_joint": np.abs(r[pre]).max(axis=0).tolist() if pre.any() else None,
         "false_alarms": false_alarms,
     }
     if fault is not None:
