@@ -34,3 +34,12 @@ def test_cli_shim_equals_console_script():
         [sys.executable, str(root / "cli.py"), "--version"], capture_output=True, text=True, check=True
     )
     assert shim.stdout.strip().endswith(symne.__version__)
+
+
+def test_cli_py_without_the_dependencies_says_install_first_in_one_line():
+    # python -S: no site-packages, as in a fresh clone before pip install (issue 13, item 10).
+    shim = Path(__file__).resolve().parents[1] / "cli.py"
+    run = subprocess.run([sys.executable, "-S", str(shim), "--version"], capture_output=True, text=True)
+    assert run.returncode == 2 and run.stdout == ""
+    assert run.stderr.count("\n") == 1 and run.stderr.startswith("Error: symne's dependencies are not")
+    assert "pip install -e ." in run.stderr

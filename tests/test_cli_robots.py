@@ -95,6 +95,10 @@ def test_info_json_puma_has_reflected_inertia(capsys):
         (["info", "kuka"], "Error: unknown robot 'kuka': expected a built-in robot (lwr3, planar2r"),
         (["info", "missing.toml"], "Error: missing.toml: no such file"),
         (["info", "arm.sdf"], "Error: arm.sdf: unknown robot file extension '.sdf': expected .toml or .urdf"),
+        (
+            ["info", "bad/"],
+            "Error: bad/: expected a robot file ending in .toml or .urdf, or a built-in robot name",
+        ),
         (["info", "lwr3", "--tip", "link4"], "Error: lwr3: tip and base apply to URDF files only"),
         (["info", str(ARM_URDF), "--tip", "hand"], f"Error: {ARM_URDF}: tip: unknown link 'hand'"),
     ],

@@ -346,9 +346,11 @@ def test_file_errors_name_the_file(tmp_path):
         ),
         (
             lambda d: d / "sub" / "arm",
-            "{d}/sub/arm: unknown robot file extension '': expected .toml or .urdf",
+            "{d}/sub/arm: expected a robot file ending in .toml or .urdf, or a built-in robot name",
         ),
-        (lambda d: d / "dir.toml", "{d}/dir.toml: is a directory, expected a robot file"),
+        (lambda d: d / "dir.toml", "{d}/dir.toml: is a directory, expected a robot file (.toml or .urdf)"),
+        (lambda d: d, "{d}: is a directory, expected a robot file (.toml or .urdf)"),
+        (lambda d: f"{d}/", "{d}/: is a directory, expected a robot file (.toml or .urdf)"),
     ],
 )
 def test_bad_paths(tmp_path, make, expected):

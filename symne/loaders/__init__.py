@@ -61,14 +61,18 @@ def load_robot(name_or_path, tip: str | None = None, base: str | None = None) ->
         if tip is not None or base is not None:
             raise RobotModelError(f"{text}: tip and base apply to URDF files only")
         return load_toml(_builtin.path(text))
+    if path.is_dir():
+        raise RobotModelError(f"{text}: is a directory, expected a robot file ({' or '.join(_EXTENSIONS)})")
+    if not suffix:
+        raise RobotModelError(
+            f"{text}: expected a robot file ending in {' or '.join(_EXTENSIONS)}, or a built-in robot name"
+        )
     if suffix not in _EXTENSIONS:
         raise RobotModelError(
             f"{path}: unknown robot file extension {path.suffix!r}: expected {' or '.join(_EXTENSIONS)}"
         )
     if not path.exists():
         raise RobotModelError(f"{path}: no such file")
-    if path.is_dir():
-        raise RobotModelError(f"{path}: is a directory, expected a robot file")
     if suffix == ".urdf":
         return load_urdf(path, tip=tip, base=base)
     if tip is not None or base is not None:
