@@ -277,22 +277,32 @@ def _validate_joint(joint: Joint, ctx: str, label: str) -> None:
     g = _finite_number(joint.gear_ratio, _where(ctx, label, "gear_ratio"))
     if g == 0:
         raise RobotModelError(_where(ctx, label, "gear_ratio: expected a non-zero number"))
-    _validate_link(joint.link, ctx, f"link of {label}")
+    validate_link(joint.link, ctx, label)
 
 
-def _validate_link(link: Link, ctx: str, label: str) -> None:
+def validate_link(link: Link, source: str = "", where: str = "", prefix: str = "link.") -> None:
+    """Check a link's fields; raise :class:`RobotModelError` on the first bad one.
+
+    The message reads ``source: where: <prefix><field>: problem``.  A robot's
+    links are located as their fields sit in a robot file, under the joint
+    that moves them: ``arm.toml: joint 2 ('j2'): link.mass: ...``; a loader
+    checking a file's own link element passes that element as ``where`` and
+    no prefix (``arm.urdf: link 'l2': inertia: ...``).
+    """
+    ctx, label = source, where
     if not isinstance(link, Link):
-        raise RobotModelError(_where(ctx, label, "expected a Link"))
-    label = f"link {link.name!r}" if link.name else label
-    mass = _finite_number(link.mass, _where(ctx, label, "mass"))
+        raise RobotModelError(
+            _where(ctx, label, f"{prefix or 'link: '}expected a Link".replace(".", ": ", 1))
+        )
+    mass = _finite_number(link.mass, _where(ctx, label, f"{prefix}mass"))
     if mass < 0:
-        raise RobotModelError(_where(ctx, label, f"mass: expected >= 0, got {mass}"))
-    _finite_vector(link.com, 3, _where(ctx, label, "com"))
-    _finite_vector(link.inertia_rpy, 3, _where(ctx, label, "inertia_rpy"))
+        raise RobotModelError(_where(ctx, label, f"{prefix}mass: expected >= 0, got {mass}"))
+    _finite_vector(link.com, 3, _where(ctx, label, f"{prefix}com"))
+    _finite_vector(link.inertia_rpy, 3, _where(ctx, label, f"{prefix}inertia_rpy"))
     if not isinstance(link.inertia, Inertia):
-        raise RobotModelError(_where(ctx, label, "inertia: expected ixx, iyy, izz, ixy, ixz, iyz"))
+        raise RobotModelError(_where(ctx, label, f"{prefix}inertia: expected ixx, iyy, izz, ixy, ixz, iyz"))
     for f in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz"):
-        _finite_number(getattr(link.inertia, f), _where(ctx, label, f"inertia.{f}"))
+        _finite_number(getattr(link.inertia, f), _where(ctx, label, f"{prefix}inertia.{f}"))
     moments = np.linalg.eigvalsh(link.inertia.matrix())
     scale = max(float(np.max(np.abs(moments))), 1e-300)
     tol = _INERTIA_RTOL * scale
@@ -301,7 +311,7 @@ def _validate_link(link: Link, ctx: str, label: str) -> None:
             _where(
                 ctx,
                 label,
-                f"inertia: expected a positive semi-definite tensor, "
+                f"{prefix}inertia: expected a positive semi-definite tensor, "
                 f"principal moments are {', '.join(f'{m:.6g}' for m in moments)}",
             )
         )
@@ -311,7 +321,7 @@ def _validate_link(link: Link, ctx: str, label: str) -> None:
             _where(
                 ctx,
                 label,
-                f"inertia: principal moments {a:.6g}, {b:.6g}, {c:.6g} break the triangle "
+                f"{prefix}inertia: principal moments {a:.6g}, {b:.6g}, {c:.6g} break the triangle "
                 "inequality (each must be at most the sum of the other two)",
             )
         )

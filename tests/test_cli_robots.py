@@ -116,7 +116,7 @@ def test_info_bad_file_names_file_joint_and_field(capsys, tmp_path):
     path.write_text(text)
     code, _, err = run(capsys, "info", str(path))
     assert code == 2
-    assert err == f"Error: {path}: link 'link2': mass: expected >= 0, got -1.0\n"
+    assert err == f"Error: {path}: joint 2 ('j2'): link.mass: expected >= 0, got -1.0\n"
 
 
 def test_console_entry_point_prints_no_traceback(tmp_path):

@@ -75,19 +75,27 @@ TYPE2 = 'name = "j2"\ntype = "revolute"'
 DH2 = "dh = { alpha = 0.0, a = 0.4, d = 0.0, theta = 0.0 }"
 
 ERROR_CASES = {
-    # values: the model's checks, naming the file and the link
-    "nan mass": (MASS2, "mass = nan", "arm.toml: link 'l2': mass: expected a finite number, got nan"),
-    "negative mass": (MASS2, "mass = -1", "arm.toml: link 'l2': mass: expected >= 0, got -1.0"),
-    "infinite com": ("com = [-0.2, 0.0, 0.0]", "com = [inf, 0.0, 0.0]", "link 'l2': com: expected finite"),
+    # values: the model's checks, located like the loader's: joint, then link.field
+    "nan mass": (
+        MASS2,
+        "mass = nan",
+        "arm.toml: joint 2 ('j2'): link.mass: expected a finite number, got nan",
+    ),
+    "negative mass": (MASS2, "mass = -1", "arm.toml: joint 2 ('j2'): link.mass: expected >= 0, got -1.0"),
+    "infinite com": (
+        "com = [-0.2, 0.0, 0.0]",
+        "com = [inf, 0.0, 0.0]",
+        "joint 2 ('j2'): link.com: expected finite",
+    ),
     "inertia not PSD": (
         INERTIA2,
         "inertia = { ixx = 0.02, iyy = 0.02, izz = 0.02, ixy = 0.03 }",
-        "link 'l2': inertia: expected a positive semi-definite tensor, principal moments are -0.01",
+        "joint 2 ('j2'): link.inertia: expected a positive semi-definite tensor, principal moments are -0.01",
     ),
     "triangle inequality": (
         INERTIA2,
         "inertia = { ixx = 0.01, iyy = 0.01, izz = 0.03 }",
-        "link 'l2': inertia: principal moments 0.01, 0.01, 0.03 break the triangle inequality",
+        "joint 2 ('j2'): link.inertia: principal moments 0.01, 0.01, 0.03 break the triangle inequality",
     ),
     "unknown joint type": (
         TYPE2,
@@ -331,7 +339,9 @@ def test_load_robot_by_name_and_by_path(tmp_path):
 def test_file_errors_name_the_file(tmp_path):
     path = tmp_path / "arm.toml"
     path.write_text(_edit(MASS2, "mass = -2"))
-    with pytest.raises(RobotModelError, match=rf"^{path}: link 'l2': mass: expected >= 0, got -2.0$"):
+    with pytest.raises(
+        RobotModelError, match=rf"^{path}: joint 2 \('j2'\): link.mass: expected >= 0, got -2.0$"
+    ):
         load_robot(path)
 
 
@@ -842,3 +852,17 @@ def test_the_documented_example_loads():
     assert robot.name == "arm" and robot.dof == 1
     assert robot.joints[0].placement.alpha == math.pi / 2
     assert robot.joints[0].reflected_inertia == pytest.approx(2.0)
+
+
+def test_the_readme_error_examples_are_what_the_loader_says():
+    # One style for located errors (issue 13, item 10): the loader's shape errors and the model's value
+    # errors both say "joint 2 ('j2'): link.<field>", as the README shows.
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    shown = [line for line in readme.splitlines() if line.startswith("Error: arm.toml: ")]
+    typo = _error(_edit(MASS2, "masss = 1.5"))
+    triangle = _error(_edit(INERTIA2, "inertia = { ixx = 0.01, iyy = 0.01, izz = 0.03 }"))
+    assert len(shown) == 2
+    for line, message in zip(shown, (typo, triangle), strict=True):
+        assert f"Error: {message}".startswith(line.removesuffix(" (...)").removesuffix("...)"))

@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..model import DEFAULT_GRAVITY, DH, Inertia, Joint, Link, Origin, Robot, RobotModelError
+from ..model import DEFAULT_GRAVITY, Inertia, Joint, Link, Origin, Robot, RobotModelError, validate_link
 from ..transforms import matrix_rpy, rpy_matrix
 from .rigid_bodies import Body, lump
 
@@ -178,12 +178,8 @@ class _Reader:
 
 
 def _check_link(link: Link, source: str) -> None:
-    """Run the model's own checks (PSD, triangle inequality, ...) on one URDF link.
-
-    A throwaway one-joint robot carries it, so the message is the model's,
-    naming the file and the link.
-    """
-    Robot(name="check", joints=(Joint("check", "revolute", DH(0.0, 0.0, 0.0), link),), source=source)
+    """The model's own checks (PSD, triangle inequality, ...) on one URDF link, named as the file names it."""
+    validate_link(link, source, f"link {link.name!r}", prefix="")
 
 
 def _link_of(inertial: _Inertial, name: str) -> Link:
