@@ -53,7 +53,8 @@ def test_table_and_summary(capsys):
     rows = {line.split()[0]: line.split() for line in lines[2:18]}
     assert len(rows) == 16 and rows["0001"][1] == "yes" and rows["0000"][1] == "no"
     assert rows["0000"][2:4] == ["(1,", "1)"]
-    assert "0001, 1110 (2 of 16 variants)" in lines[18] and "N = 3" in lines[18]
+    summary = next(line for line in lines if line.startswith("skew-consistent (Mdot = C* + C*^T): "))
+    assert "0001, 1110 (2 of 16 variants)" in summary and "N = 3" in summary
 
 
 def test_json_schema(capsys):

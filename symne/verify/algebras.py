@@ -23,8 +23,27 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 
-# Larger polynomials than this are abbreviated in witnesses.
-_DESCRIBE_CHARS = 160
+# Larger polynomials than this are abbreviated in witnesses (whole terms kept, the rest counted).
+_DESCRIBE_CHARS = 2000
+
+
+def abbreviate(text: str, limit: int = _DESCRIBE_CHARS) -> str:
+    """A printed polynomial cut after whole terms: ``"2*a*b - c + ... (15 more terms)"``.
+
+    Printed polynomials (python-flint and SymPy alike) separate their terms by
+    ``" + "`` or ``" - "`` and have no space inside a term.
+    """
+    if len(text) <= limit:
+        return text
+    tokens = text.split(" ")  # term, sign, term, sign, ...
+    kept, size = [tokens[0]], len(tokens[0])
+    for k in range(1, len(tokens) - 1, 2):
+        if size + 2 + len(tokens[k + 1]) + 1 > limit:
+            break
+        kept += tokens[k : k + 2]
+        size += 3 + len(tokens[k + 1])
+    more = (len(tokens) + 1) // 2 - (len(kept) + 1) // 2
+    return " ".join(kept) + f" + ... ({more} more term{'s' if more != 1 else ''})"
 
 
 @dataclass(frozen=True)
@@ -274,10 +293,7 @@ class PolyAlgebra(EntryAlgebra):
 
     def describe(self, x):
         x = self.normal_form(x)
-        text = str(x)
-        if len(text) > _DESCRIBE_CHARS:
-            text = text[:_DESCRIBE_CHARS].rsplit(" ", 1)[0] + " + ..."
-        return text, len(x)
+        return abbreviate(str(x)), len(x)
 
 
 def _ordered_names(variables):

@@ -97,7 +97,8 @@ def verify_variants(
         Superposition over links (symbolic engine, general chains).
     progress : callable, optional
         ``progress(total)`` is called once, then ``progress(None, k)`` as ``k``
-        more units of work are done.
+        more units of work are done; the units estimate time (a large link's
+        problem counts for more), so an ETA drawn from them holds.
     derivative_rule : callable, optional
         Replaces the rigid-body rule of the world formulation (a test of the
         check itself: a broken rule must make every variant fail).
@@ -250,9 +251,27 @@ def _run(args):
     return key, analyse(sub.build(alg), alg, variants=variants, form=form)
 
 
+def cost(key) -> int:
+    """The relative time of a problem, so that progress (and its ETA) counts time, not problems.
+
+    Split problems grow with their link ``k``: measured with the world
+    formulation (N = 16, one run), the mass part about as ``k^3.5`` and the
+    inertia part as ``k^3``, so the last links take most of the run and an
+    ETA that counted problems would promise far too little.
+    """
+    k, part = key
+    if k is None:
+        return 1
+    return max(1, round(k**3.5 if part == "mass" else k**3))
+
+
 def _solve(chain, problems, spec, variants, jobs, exhaustive, progress):
-    """``{problem key: Findings}``, sequentially or in ``jobs`` worker processes."""
-    total = len(problems) * (1 + len(variants))
+    """``{problem key: Findings}``, sequentially or in ``jobs`` worker processes.
+
+    ``progress`` counts in units of :func:`cost`: each problem is worth its
+    cost once for its common part and once per variant.
+    """
+    total = sum(cost(key) for key in problems) * (1 + len(variants))
     if progress:
         progress(total)
     runs = {}
@@ -262,7 +281,8 @@ def _solve(chain, problems, spec, variants, jobs, exhaustive, progress):
             form = None if exhaustive else [v for v in variants if v not in failed]
             sub = _problem_chain(chain, key)
             alg = _algebra(spec, sub)
-            tick = (lambda: progress(None, 1)) if progress else None
+            weight = cost(key)
+            tick = (lambda: progress(None, weight)) if progress else None  # noqa: B023 - called in this loop
             found = analyse(sub.build(alg), alg, variants=variants, form=form, progress=tick)
             failed |= {v for v, f in found.variants.items() if f.get("skew") is not None}
             runs[key] = found
@@ -281,13 +301,14 @@ def _solve(chain, problems, spec, variants, jobs, exhaustive, progress):
     )
     with context.Pool(jobs) as pool:
         for key, found in pool.imap_unordered(_run, tasks):
-            if key in runs:
+            common = key not in runs  # the common part counts once, however many shares a problem has
+            if common:
+                runs[key] = found
+            else:
                 runs[key].variants.update(found.variants)
                 runs[key].seconds.update(found.seconds)
-            else:
-                runs[key] = found
             if progress:
-                progress(None, len(found.variants) + 1)
+                progress(None, cost(key) * (len(found.variants) + common))
     return runs
 
 

@@ -39,9 +39,25 @@ JSON schema ``symne-verify/1`` (:meth:`VerifyReport.to_dict`)
 from __future__ import annotations
 
 import json
+import textwrap
 from dataclasses import dataclass, field
 
 SCHEMA = "symne-verify/1"
+
+
+def witness_text(witness: dict | None) -> str:
+    """A witness for the table: ``(1, 1) in link 2 (inertia), 18 terms``; ``-`` for none."""
+    if witness is None:
+        return "-"
+    i, j = witness["entry"]
+    text = f"({i}, {j})" if j is not None else f"({i})"
+    if "link" in witness:
+        text += f" in link {witness['link']} ({witness['part']})"
+    if witness.get("terms") is not None:
+        text += f", {witness['terms']} term{'s' if witness['terms'] != 1 else ''}"
+    if witness.get("prime") is not None:
+        text += f", mod p = {witness['prime']}"
+    return text
 
 
 def compact_joints(joints: str) -> str:
@@ -151,15 +167,42 @@ class VerifyReport:
     # -- text --------------------------------------------------------------------------
 
     def table(self) -> str:
-        """One line per variant: verdict, witness entry, Christoffel, time."""
-        names = ("variant", "skew-consistent", "witness (i, j)", "= Christoffel", "seconds")
-        header = "{:<8} {:<16} {:<15} {:<14} {:>8}".format(*names)
+        """One line per variant: verdict, where ``Mdot - C* - C*^T`` is first non-zero, Christoffel, time.
+
+        Two legend lines follow: what the witness column shows (and why it is
+        so often ``(1, 1)``) and what ``C* = Christoffel C`` means.
+        """
+        names = (
+            "variant",
+            "skew-consistent",
+            "first non-zero entry of Mdot - C* - C*^T",
+            "C* = Christoffel C",
+        )
+        rows = [
+            (
+                r.variant,
+                "yes" if r.skew_consistent else "no",
+                witness_text(r.witness),
+                {True: "yes", False: "no", None: "-"}[r.equals_christoffel],
+                f"{r.seconds:.3f}",
+            )
+            for r in self.variants
+        ]
+        widths = [max(len(h), *(len(row[k]) for row in rows)) for k, h in enumerate(names)]
+        header = "  ".join(h.ljust(w) for h, w in zip(names, widths, strict=True)) + "  " + "seconds"
         lines = [header, "-" * len(header)]
-        for r in self.variants:
-            entry = "-" if r.witness is None else "({}, {})".format(*r.witness["entry"])
-            chris = {True: "yes", False: "no", None: "-"}[r.equals_christoffel]
-            verdict = "yes" if r.skew_consistent else "no"
-            lines.append(f"{r.variant:<8} {verdict:<16} {entry:<15} {chris:<14} {r.seconds:>8.3f}")
+        for row in rows:
+            cells = "  ".join(c.ljust(w) for c, w in zip(row[:-1], widths, strict=True))
+            lines.append(f"{cells}  {row[-1]:>7}")
+        legend = (
+            "entry (i,\xa0j), 1-based, searched row by row: a failing variant usually fails on the diagonal "
+            "already, hence (1,\xa01); where the proof is split, the link and part (mass or inertia) whose "
+            "problem shows it, and the size of the non-zero polynomial (its value in --json).",
+            "C* = Christoffel C: whether C* is the Coriolis matrix of Christoffel symbols of M, the one "
+            "Pinocchio and the Robotics Toolbox compute (- when not decided, e.g. with --quick).",
+        )
+        for text in legend:  # no break inside "(1, 1)": wrapped with a no-break space, printed with a space
+            lines += [line.replace("\xa0", " ") for line in textwrap.wrap(text, 110, subsequent_indent="  ")]
         return "\n".join(lines)
 
     def summary(self) -> str:
