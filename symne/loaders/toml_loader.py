@@ -19,13 +19,9 @@ from __future__ import annotations
 import difflib
 import math
 import re
+import tomllib
 from pathlib import Path
 from typing import Any, NoReturn
-
-try:
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover - Python 3.10 only
-    import tomli as tomllib
 
 from ..model import DEFAULT_GRAVITY, DH, Inertia, Joint, Link, Origin, Robot, RobotModelError
 
