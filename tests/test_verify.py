@@ -392,8 +392,12 @@ def test_dh_chain_prefix_and_variables():
 def test_progress_is_reported_for_every_problem_and_variant():
     calls = []
     report = verify_variants(joints="RPR", variants=["0001", "0100"], progress=lambda *a: calls.append(a))
+    from symne.verify.engines import cost
+
     total = calls[0][0]
-    assert total == report.tasks * (1 + 2) == 18
+    problems = [(k, part) for k in (1, 2, 3) for part in ("mass", "inertia")]
+    assert report.tasks == 6 and total == sum(cost(key) for key in problems) * (1 + 2)  # units of time
+    assert len(calls) == 1 + report.tasks * (1 + 2)  # a step for each problem's common part and variant
     assert sum(step for _, step in calls[1:]) == total
     assert [r.variant for r in report.variants] == ["0001", "0100"] and report.passing == ["0001"]
 
