@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import BuildError
 from .cases import State
 from .timing import Timing, TimingOptions
 
@@ -37,7 +38,7 @@ _FIELDS = ("q", "qd", "qd_r", "qdd_r")
 OVERHEAD = "loop overhead"
 
 
-class CLoopUnavailableError(Exception):
+class CLoopUnavailableError(BuildError):
     """No C compiler, or the harness did not compile or run; the message says which."""
 
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import ArgumentError
+from ..errors import ArgumentError, SymneError
 from ..files import atomic_path
 from .cases import GROUPS
 from .runner import BenchResult
@@ -18,7 +18,7 @@ __all__ = ["PlotUnavailableError", "plot_scaling"]
 PLOT_INSTALL_HINT = "--plot needs matplotlib: pip install matplotlib (or pip install 'symne[plot]')"
 
 
-class PlotUnavailableError(Exception):
+class PlotUnavailableError(SymneError):
     """matplotlib is not installed; the message is a one-line install hint."""
 
 
