@@ -16,7 +16,19 @@ keeps working.
 
 from __future__ import annotations
 
-__all__ = ["SymneError", "ArgumentError", "ArgumentTypeError", "BuildError"]
+import sys
+
+__all__ = ["SymneError", "ArgumentError", "ArgumentTypeError", "BuildError", "pip_install"]
+
+
+def pip_install(*packages: str) -> str:
+    """The command that installs ``packages`` for the Python running symne (its venv, if it has one).
+
+    For messages about an optional dependency that is missing: ``pip install x``
+    on its own may reach another interpreter, and ``symne[extra]`` names a
+    package index entry a clone of the project does not have.
+    """
+    return f"{sys.executable} -m pip install {' '.join(packages)}"
 
 
 class SymneError(Exception):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 
 import numpy as np
 import pytest
@@ -75,7 +76,8 @@ def test_missing_matplotlib_gets_one_line_saying_how_to_install(capsys, tmp_path
     monkeypatch.setattr(plots, "require_matplotlib", missing)
     code, out, err = _run(capsys, "simulate", "lwr3", "--plot", str(tmp_path / "x.png"), *SHORT)
     assert code == 2
-    assert err.strip() == "Error: --plot needs matplotlib: pip install 'symne[plot]'"
+    # The install command names this interpreter: a clone has no 'symne[plot]' on an index.
+    assert err.strip() == f"Error: --plot needs matplotlib: {sys.executable} -m pip install matplotlib"
     assert not any(tmp_path.iterdir())
 
 

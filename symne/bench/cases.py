@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from .. import dynamics
-from ..errors import ArgumentError
+from ..errors import ArgumentError, pip_install
 from ..model import Robot
 from .timing import Timing
 
@@ -273,7 +273,7 @@ def pinocchio_cases(robot: Robot) -> list[Case] | list[CaseResult]:
 
         from ..interop.pinocchio import to_pinocchio
     except ImportError as exc:
-        note = f"Pinocchio unavailable ({exc}); pip install pin"
+        note = f"Pinocchio unavailable ({exc}); {pip_install('pin')}"
         return [skipped(g, f, "-", "Pinocchio", note) for g, f in names]
     model = to_pinocchio(robot)
     data = model.createData()

@@ -8,14 +8,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..errors import ArgumentError, SymneError
+from ..errors import ArgumentError, SymneError, pip_install
 from ..files import atomic_path
 from .cases import GROUPS
 from .runner import BenchResult
 
 __all__ = ["PlotUnavailableError", "plot_scaling"]
 
-PLOT_INSTALL_HINT = "--plot needs matplotlib: pip install matplotlib (or pip install 'symne[plot]')"
+PLOT_INSTALL_HINT = f"--plot needs matplotlib: {pip_install('matplotlib')}"
 
 
 class PlotUnavailableError(SymneError):

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import pip_install
 from ..model import DH, Robot
 
 __all__ = ["ToolboxUnavailableError", "to_toolbox"]
@@ -36,7 +37,7 @@ def to_toolbox(robot: Robot):
         import roboticstoolbox as rtb
     except ImportError:
         raise ToolboxUnavailableError(
-            "roboticstoolbox not installed (pip install roboticstoolbox-python, or symne[bench])"
+            f"roboticstoolbox not installed ({pip_install('roboticstoolbox-python')})"
         ) from None
     placements = [j.placement for j in robot.joints]
     if not all(isinstance(p, DH) for p in placements):

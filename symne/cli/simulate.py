@@ -8,6 +8,7 @@ from pathlib import Path
 
 import click
 
+from ..errors import pip_install
 from ..loaders import load_robot
 from ._common import UserError
 
@@ -67,7 +68,7 @@ def _check_plot_target(path: str) -> None:
 
         require_matplotlib()
     except ImportError:
-        raise UserError("--plot needs matplotlib: pip install 'symne[plot]'") from None
+        raise UserError(f"--plot needs matplotlib: {pip_install('matplotlib')}") from None
 
 
 @click.command()

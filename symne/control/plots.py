@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import pip_install
 from ..files import atomic_path
 
 __all__ = ["plot_scenario", "require_matplotlib"]
@@ -22,7 +23,7 @@ def require_matplotlib():
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError as exc:
-        raise ImportError("plotting needs matplotlib: pip install 'symne[plot]'") from exc
+        raise ImportError(f"plotting needs matplotlib: {pip_install('matplotlib')}") from exc
     return plt
 
 

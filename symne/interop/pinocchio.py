@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import ArgumentError, ArgumentTypeError
+from ..errors import ArgumentError, ArgumentTypeError, pip_install
 from ..kinematics import placement_frames
 from ..model import Robot
 
@@ -34,9 +34,7 @@ def import_pinocchio():
     try:
         import pinocchio
     except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ImportError(
-            "symne.interop.pinocchio needs Pinocchio: pip install pin (or pip install 'symne[test]')"
-        ) from exc
+        raise ImportError(f"symne.interop.pinocchio needs Pinocchio: {pip_install('pin')}") from exc
     return pinocchio
 
 
