@@ -56,9 +56,11 @@ RAW, CSE = "raw", "cse"
 
 #: The raw closed form is compiled to C by default only up to this many
 #: operations: gcc's time and memory grow faster than the function's size
-#: (lwr3's 302 700 operations take it about 5 minutes and 3 GB, twice: once
-#: for the extension, once for the C loop), while interpreting the same code
-#: in NumPy -- the paper's setting -- costs seconds.  ``raw_c`` lifts the cap.
+#: (lwr3's 302 700 operations: its C extension built in 258-268 s in
+#: benchmarks/results/lwr3.txt and readme-lwr3.txt, and the C loop compiles
+#: it again; a random chain's 32 372 at N = 4: 3.7 s), while interpreting the
+#: same code in NumPy -- the paper's setting -- costs seconds.  ``raw_c``
+#: lifts the cap.
 RAW_C_MAX_OPS = 40_000
 
 

@@ -105,7 +105,7 @@ def _writable(path: Path, option: str) -> Path:
 @click.option(
     "--raw-c",
     is_flag=True,
-    help="Also compile the raw closed form to C when it is large (lwr3: 5 minutes and 3 GB of gcc, twice); "
+    help="Also compile the raw closed form to C when it is large (lwr3: over 4 minutes of gcc, twice); "
     "by default only the small ones are compiled, and every one is timed in NumPy, as in the paper.",
 )
 @click.option("--no-c-loop", is_flag=True, help="Skip timing generated C inside a C loop.")
