@@ -20,7 +20,7 @@ import numpy as np
 from .algebra import add, mul, vadd, vscale
 from .model import DH, Robot
 from .recursion import LinkTerms
-from .transforms import rot_x, rot_z, rpy_matrix, skew
+from .transforms import rot_x, rot_z, skew
 
 # Entries this close to 0 or +-1 are float noise of cos(pi/2) and friends;
 # snapping them keeps zeros out of the arithmetic and out of generated code.
@@ -81,7 +81,7 @@ def placement_frames(placement):
         return np.eye(3), np.zeros(3), np.array([0.0, 0.0, 1.0]), post_r, post_p
     axis = np.asarray(placement.axis, dtype=float)
     return (
-        rpy_matrix(placement.rpy),
+        placement.rotation_matrix(),
         np.asarray(placement.xyz, dtype=float),
         axis / np.linalg.norm(axis),
         np.eye(3),

@@ -19,6 +19,13 @@ fixed base).  Its placement is one of
 Link inertial data are expressed in the link frame: centre of mass ``com`` and
 the inertia tensor about the centre of mass with named fields, optionally in
 its own inertial frame rotated by ``inertia_rpy`` relative to the link frame.
+
+Composed placements (a URDF joint below fixed ones, a merged inertial frame, an
+MJCF quaternion) carry their rotation matrix as well: ``Origin.rotation`` and
+``Link.inertia_rotation``.  When given, the matrix is the rotation and the
+roll-pitch-yaw angles beside it are only for display: turning a matrix back
+into angles loses up to 1e-5 of the rotation near pitch = +-pi/2.  Robots
+without them keep the fingerprint they always had.
 """
 
 from __future__ import annotations
@@ -33,9 +40,23 @@ import numpy as np
 JOINT_TYPES = ("revolute", "prismatic")
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 
-# Relative tolerance of the inertia checks: data files round to a few digits,
-# so a tensor that is PSD up to round-off must still load.
+# Tolerance of the inertia checks, relative to the tensor's own size (its
+# largest entry): data files round to a few digits, so a tensor that is PSD up
+# to round-off must still load.  The absolute floor (kg m^2) is far below any
+# physical body (a 1 g bead of 1 mm radius has 4e-10) and lets a tensor that is
+# zero up to rounding load (iCub writes ixz = 1.36e-20 beside zeros).
 _INERTIA_RTOL = 1e-9
+_INERTIA_ATOL = 1e-15
+# A given rotation matrix must be orthonormal to this.
+_ROTATION_TOL = 1e-9
+
+Rotation = tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]
+
+
+def as_rotation(matrix) -> Rotation:
+    """A 3x3 matrix as the nested tuple the model stores (hashable, exact floats)."""
+    m = np.asarray(matrix, dtype=float)
+    return tuple(tuple(float(x) for x in row) for row in m)
 
 
 class RobotModelError(ValueError):
@@ -109,12 +130,19 @@ class Link:
     com: tuple[float, float, float] = (0.0, 0.0, 0.0)
     inertia: Inertia = field(default_factory=lambda: Inertia(0.0, 0.0, 0.0))
     inertia_rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    inertia_rotation: Rotation | None = None
+
+    def inertial_frame(self) -> np.ndarray:
+        """Rotation from the inertial frame to the link frame."""
+        if self.inertia_rotation is not None:
+            return np.array(self.inertia_rotation, dtype=float)
+        from .transforms import rpy_matrix
+
+        return rpy_matrix(self.inertia_rpy)
 
     def inertia_in_link_frame(self) -> np.ndarray:
         """Inertia about the centre of mass, with axes of the link frame."""
-        from .transforms import rpy_matrix
-
-        r = rpy_matrix(self.inertia_rpy)
+        r = self.inertial_frame()
         return r @ self.inertia.matrix() @ r.T
 
 
@@ -136,6 +164,15 @@ class Origin:
     xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
     rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
     axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    rotation: Rotation | None = None
+
+    def rotation_matrix(self) -> np.ndarray:
+        """Rotation from the parent link frame to the joint frame (``rotation`` if given, else ``rpy``)."""
+        if self.rotation is not None:
+            return np.array(self.rotation, dtype=float)
+        from .transforms import rpy_matrix
+
+        return rpy_matrix(self.rpy)
 
 
 @dataclass(frozen=True)
@@ -175,6 +212,9 @@ class Robot:
         Free text: where the numbers come from.
     source : str
         The file the robot was loaded from, for error messages.
+    notes : tuple of str
+        What a loader did beyond reading numbers: links merged (and at which
+        joint positions), branches ignored.  Not part of the fingerprint.
     """
 
     name: str
@@ -182,9 +222,11 @@ class Robot:
     gravity: tuple[float, float, float] = DEFAULT_GRAVITY
     description: str = ""
     source: str = ""
+    notes: tuple[str, ...] = ()
 
     def __post_init__(self):
         object.__setattr__(self, "joints", tuple(self.joints))
+        object.__setattr__(self, "notes", tuple(self.notes))
         validate(self)
 
     @property
@@ -211,6 +253,11 @@ class Robot:
         for j in self.joints:
             d = asdict(j)
             d["placement"] = {"kind": type(j.placement).__name__, **asdict(j.placement)}
+            # Absent exact rotations leave the dictionary (and the fingerprint) as before they existed.
+            if d["placement"].get("rotation", 0) is None:
+                del d["placement"]["rotation"]
+            if d["link"]["inertia_rotation"] is None:
+                del d["link"]["inertia_rotation"]
             joints.append(d)
         return _floats({"name": self.name, "gravity": list(self.gravity), "joints": joints})
 
@@ -264,6 +311,8 @@ def _validate_joint(joint: Joint, ctx: str, label: str) -> None:
     elif isinstance(p, Origin):
         _finite_vector(p.xyz, 3, _where(ctx, label, "origin.xyz"))
         _finite_vector(p.rpy, 3, _where(ctx, label, "origin.rpy"))
+        if p.rotation is not None:
+            _check_rotation(p.rotation, _where(ctx, label, "origin.rotation"))
         axis = np.asarray(_finite_vector(p.axis, 3, _where(ctx, label, "axis")))
         if np.linalg.norm(axis) < 1e-12:
             raise RobotModelError(_where(ctx, label, "axis: expected a non-zero vector"))
@@ -287,13 +336,15 @@ def _validate_link(link: Link, ctx: str, label: str) -> None:
         raise RobotModelError(_where(ctx, label, f"mass: expected >= 0, got {mass}"))
     _finite_vector(link.com, 3, _where(ctx, label, "com"))
     _finite_vector(link.inertia_rpy, 3, _where(ctx, label, "inertia_rpy"))
+    if link.inertia_rotation is not None:
+        _check_rotation(link.inertia_rotation, _where(ctx, label, "inertia_rotation"))
     if not isinstance(link.inertia, Inertia):
         raise RobotModelError(_where(ctx, label, "inertia: expected ixx, iyy, izz, ixy, ixz, iyz"))
     for f in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz"):
         _finite_number(getattr(link.inertia, f), _where(ctx, label, f"inertia.{f}"))
-    moments = np.linalg.eigvalsh(link.inertia.matrix())
-    scale = max(float(np.max(np.abs(moments))), 1e-300)
-    tol = _INERTIA_RTOL * scale
+    tensor = link.inertia.matrix()
+    moments = np.linalg.eigvalsh(tensor)
+    tol = _INERTIA_RTOL * float(np.max(np.abs(tensor))) + _INERTIA_ATOL
     if moments[0] < -tol:
         raise RobotModelError(
             _where(
@@ -313,3 +364,14 @@ def _validate_link(link: Link, ctx: str, label: str) -> None:
                 "inequality (each must be at most the sum of the other two)",
             )
         )
+
+
+def _check_rotation(value, what: str) -> None:
+    try:
+        m = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise RobotModelError(f"{what}: expected a 3x3 rotation matrix, got {value!r}") from None
+    if m.shape != (3, 3) or not np.all(np.isfinite(m)):
+        raise RobotModelError(f"{what}: expected a 3x3 rotation matrix of finite numbers, got {value!r}")
+    if np.max(np.abs(m @ m.T - np.eye(3))) > _ROTATION_TOL or np.linalg.det(m) < 0:
+        raise RobotModelError(f"{what}: expected a rotation matrix (orthonormal, determinant +1)")

@@ -76,7 +76,7 @@ def test_info_json_with_tip(capsys):
     assert code == 0
     data = json.loads(out)
     assert data["dof"] == 4 and data["joint_types"] == "RRPR"
-    assert "left out below the tip: joints j5" in data["description"]
+    assert "merged through locked joints: j5 at 0" in data["description"]
     assert [j["name"] for j in data["joints"]] == ["j1", "j2", "j3", "j4"]
     assert data["joints"][0]["placement"]["kind"] == "Origin"
     assert data["fingerprint"] == symne.load_robot(ARM_URDF, tip="link4").fingerprint()
@@ -94,8 +94,11 @@ def test_info_json_puma_has_reflected_inertia(capsys):
     [
         (["info", "kuka"], "Error: unknown robot 'kuka': expected a built-in robot (lwr3, planar2r"),
         (["info", "missing.toml"], "Error: missing.toml: no such file"),
-        (["info", "arm.sdf"], "Error: arm.sdf: unknown robot file extension '.sdf': expected .toml or .urdf"),
-        (["info", "lwr3", "--tip", "link4"], "Error: lwr3: tip and base apply to URDF files only"),
+        (
+            ["info", "arm.sdf"],
+            "Error: arm.sdf: unknown robot file extension '.sdf': expected .toml, .urdf or .xml",
+        ),
+        (["info", "lwr3", "--tip", "link4"], "Error: lwr3: tip applies to URDF and MJCF files only"),
         (["info", str(ARM_URDF), "--tip", "hand"], f"Error: {ARM_URDF}: tip: unknown link 'hand'"),
     ],
 )

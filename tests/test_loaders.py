@@ -219,7 +219,8 @@ ERROR_CASES = {
     "link is not a table": (
         '[joint.link]\nname = "l2"\nmass = 1.5\ncom = [-0.2, 0.0, 0.0]\n' + INERTIA2 + "\n",
         "link = 3\n",
-        "joint 2 ('j2'): link: expected a table with keys name, mass, com, inertia, inertia_rpy, got 3",
+        "joint 2 ('j2'): link: expected a table with keys name, mass, com, inertia, inertia_rpy, "
+        "inertia_rotation, got 3",
     ),
     "bad gravity": (
         'description = "two joints"',
@@ -342,11 +343,11 @@ def test_file_errors_name_the_file(tmp_path):
         (lambda d: d / "nope.urdf", "{d}/nope.urdf: no such file"),
         (
             lambda d: d / "arm.xacro",
-            "{d}/arm.xacro: unknown robot file extension '.xacro': expected .toml or .urdf",
+            "{d}/arm.xacro: unknown robot file extension '.xacro': expected .toml, .urdf or .xml",
         ),
         (
             lambda d: d / "sub" / "arm",
-            "{d}/sub/arm: unknown robot file extension '': expected .toml or .urdf",
+            "{d}/sub/arm: unknown robot file extension '': expected .toml, .urdf or .xml",
         ),
         (lambda d: d / "dir.toml", "{d}/dir.toml: is a directory, expected a robot file"),
     ],
@@ -376,10 +377,10 @@ def test_not_a_name_or_path():
 def test_tip_and_base_are_for_urdf_only(tmp_path):
     path = tmp_path / "arm.toml"
     path.write_text(ARM)
-    with pytest.raises(RobotModelError, match="tip and base apply to URDF files only"):
+    with pytest.raises(RobotModelError, match="tip applies to URDF and MJCF files only"):
         load_robot(path, tip="l2")
-    with pytest.raises(RobotModelError, match="tip and base apply to URDF files only"):
-        load_robot("lwr3", base="link0")
+    with pytest.raises(RobotModelError, match="base and lock apply to URDF and MJCF files only"):
+        load_robot("lwr3", base="link0", lock={"j1": 0.0})
 
 
 def test_unreadable_bytes(tmp_path):
@@ -524,11 +525,13 @@ URDF_ERRORS = {
         "the tree branches into several chains, ending at links 'l2', 'side'; symne models one serial chain: "
         "choose its end with tip=<link>",
     ),
-    "moving side branch with tip": (
-        lambda: _urdf(*TOY, _joint("j3", "prismatic", "l1", "side"), _link("side")),
+    "floating side branch on a chain link": (
+        lambda: _urdf(*TOY, _joint("j3", "floating", "l1", "side"), _link("side")),
         {"tip": "l2"},
-        "joint 'j3': prismatic joint on a side branch (to link 'side') off the chain from 'base' to 'l2'",
+        "joint 'j3': type 'floating': a floating joint",
     ),
+    "lock an unknown joint": (lambda: _urdf(*TOY), {"lock": {"j9": 0.1}}, "lock: unknown joint 'j9'"),
+    "empty robot": (lambda: _urdf(), {}, "has no links or joints"),
     "moving link without inertial": (
         lambda: _urdf(*TOY[:4], _link("l2", inertial=False)),
         {},
@@ -683,7 +686,7 @@ def test_side_branch_on_fixed_joints_merges_and_moving_link_may_get_mass_from_a_
     assert robot.description.endswith("fixed links merged: frame, weight")
 
 
-def test_tip_cuts_off_moving_joints_below_it_and_says_so(tmp_path):
+def test_tip_merges_moving_joints_below_it_at_their_lock_positions_and_says_so(tmp_path):
     fingers = [
         _joint("finger_a", "prismatic", "l2", "fa", axis="1 0 0"),
         _link("fa"),
@@ -697,11 +700,28 @@ def test_tip_cuts_off_moving_joints_below_it_and_says_so(tmp_path):
         load_robot(path)
     robot = load_robot(path, tip="l2")
     assert robot.dof == 2
-    assert "left out below the tip: joints finger_a, finger_b" in robot.description
-    # The fixed flange below the tip is merged; the fingers are not modelled.
-    assert robot.joints[1].link.mass == 2.0
-    expected = load_robot(_write(tmp_path, _urdf(*TOY, *fingers[4:]), "no_fingers.urdf"))
-    assert expected.fingerprint() == robot.fingerprint()
+    assert "merged through locked joints: finger_a at 0, finger_b at 0" in robot.description
+    assert "link 'fa' merged into 'l2': joint 'finger_a' locked at 0" in robot.notes
+    # Fixed flange and both fingers join l2.
+    assert robot.joints[1].link.mass == 4.0
+    # Locked at 0.03, finger a moves its centre of mass 0.03 along x.
+    opened = load_robot(path, tip="l2", lock={"finger_a": 0.03})
+    assert opened.joints[1].link.com[0] == pytest.approx(0.03 / 4, abs=1e-15)
+    # Locking both fingers makes the chain unique: no tip needed.
+    assert load_robot(path, lock={"finger_a": 0.0, "finger_b": 0.0}).fingerprint() == robot.fingerprint()
+
+
+def test_moving_side_branch_of_a_chain_link_is_merged_and_one_on_the_base_is_ignored(tmp_path):
+    text = _urdf(
+        *TOY,
+        _joint("j3", "prismatic", "l1", "side", xyz="0.1 0 0"),
+        _link("side"),
+        _joint("head", "revolute", "base", "head_link"),
+        _link("head_link", tensor='ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="3"'),  # not validated
+    )
+    robot = load_robot(_write(tmp_path, text), tip="l2")
+    assert robot.dof == 2 and robot.joints[0].link.mass == 2.0
+    assert "ignored (moving, on the fixed base): joints head" in robot.description
 
 
 def test_base_skips_a_floating_joint_above_it(tmp_path):

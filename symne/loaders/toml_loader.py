@@ -36,8 +36,8 @@ ROBOT_KEYS = ("name", "description", "gravity")
 JOINT_KEYS = ("name", "type", "dh", "mdh", "origin", "axis", "rotor_inertia", "gear_ratio", "link")
 PLACEMENT_KEYS = ("dh", "mdh", "origin")
 DH_KEYS = ("alpha", "a", "d", "theta")
-ORIGIN_KEYS = ("xyz", "rpy")
-LINK_KEYS = ("name", "mass", "com", "inertia", "inertia_rpy")
+ORIGIN_KEYS = ("xyz", "rpy", "rotation")
+LINK_KEYS = ("name", "mass", "com", "inertia", "inertia_rpy", "inertia_rotation")
 INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 INERTIA_REQUIRED = ("ixx", "iyy", "izz")
 
@@ -109,6 +109,15 @@ def _vector(value: Any, where: _Where, field: str, angles: bool = False) -> tupl
     return tuple(read(v, where, f"{field}[{i}]") for i, v in enumerate(value))
 
 
+def _matrix(value: Any, where: _Where, field: str):
+    """An optional 3x3 rotation matrix, rows as lists (the model checks it is a rotation)."""
+    if value is None:
+        return None
+    if not isinstance(value, list) or len(value) != 3:
+        where.fail(field, f"expected 3 rows of 3 numbers, got {value!r}")
+    return tuple(_vector(row, where, f"{field}[{i}]") for i, row in enumerate(value))
+
+
 def _string(value: Any, where: _Where, field: str) -> str:
     if not isinstance(value, str):
         where.fail(field, f"expected a string, got {value!r}")
@@ -132,6 +141,7 @@ def _placement(entry: dict, where: _Where):
             xyz=_vector(table.get("xyz", [0.0, 0.0, 0.0]), where, "origin.xyz"),
             rpy=_vector(table.get("rpy", [0.0, 0.0, 0.0]), where, "origin.rpy", angles=True),
             axis=_vector(entry["axis"], where, "axis"),
+            rotation=_matrix(table.get("rotation"), where, "origin.rotation"),
         )
     if "axis" in entry:
         where.fail("axis", f"only allowed with origin (a {kind} joint moves about or along z)")
@@ -158,6 +168,7 @@ def _link(value: Any, where: _Where, index: int) -> Link:
         inertia_rpy=_vector(
             table.get("inertia_rpy", [0.0, 0.0, 0.0]), where, "link.inertia_rpy", angles=True
         ),
+        inertia_rotation=_matrix(table.get("inertia_rotation"), where, "link.inertia_rotation"),
     )
 
 
@@ -268,6 +279,10 @@ def _toml_vector(v) -> str:
     return "[" + ", ".join(_toml_float(x) for x in v) + "]"
 
 
+def _toml_matrix(m) -> str:
+    return "[" + ", ".join(_toml_vector(row) for row in m) + "]"
+
+
 def dump_robot(robot: Robot) -> str:
     """The robot as TOML text that :func:`loads_robot` reads back exactly.
 
@@ -290,7 +305,8 @@ def dump_robot(robot: Robot) -> str:
             fields = ", ".join(f"{k} = {_toml_float(getattr(p, k))}" for k in DH_KEYS)
             lines.append(f"{'mdh' if p.modified else 'dh'} = {{ {fields} }}")
         else:
-            lines.append(f"origin = {{ xyz = {_toml_vector(p.xyz)}, rpy = {_toml_vector(p.rpy)} }}")
+            rotation = "" if p.rotation is None else f", rotation = {_toml_matrix(p.rotation)}"
+            lines.append(f"origin = {{ xyz = {_toml_vector(p.xyz)}, rpy = {_toml_vector(p.rpy)}{rotation} }}")
             lines.append(f"axis = {_toml_vector(p.axis)}")
         lines.append(f"rotor_inertia = {_toml_float(joint.rotor_inertia)}")
         lines.append(f"gear_ratio = {_toml_float(joint.gear_ratio)}")
@@ -304,4 +320,6 @@ def dump_robot(robot: Robot) -> str:
             f"inertia = {{ {inertia} }}",
             f"inertia_rpy = {_toml_vector(link.inertia_rpy)}",
         ]
+        if link.inertia_rotation is not None:
+            lines.append(f"inertia_rotation = {_toml_matrix(link.inertia_rotation)}")
     return "\n".join(lines) + "\n"

@@ -6,82 +6,35 @@ mesh-loading stack.
 
 What the loader does
 --------------------
-* The chain runs from the base link (the tree's root, or ``base``) to a tip
-  link (``tip``, or the end of the only branch that has moving joints).
 * ``revolute`` and ``continuous`` joints become revolute joints (limits are
-  irrelevant to dynamics), ``prismatic`` stays prismatic.
-* ``fixed`` joints are merged.  A link hung on a fixed joint moves with its
-  parent: its mass, centre of mass and inertia join the parent's (inertia
-  rotated into the parent's axes, parallel-axis theorem), and the fixed
-  transform is composed into the next moving joint's origin.  Fixed links
-  before the first moving joint belong to the fixed base and are ignored.
-* Side branches that hang on the chain by fixed joints only are merged the
-  same way.  Below an explicit ``tip``, fixed links merge into the tip and
-  moving joints are left out with everything they carry (listed in the
-  robot's description); anywhere else a moving joint off the chain is an
-  error naming it.
-* Errors, one line each: ``floating`` and ``planar`` joints, ``mimic``
-  joints on the chain, a moving link without ``<inertial>`` (no silent zero
-  mass), several chain ends without ``tip``, bad numbers, broken trees,
-  malformed XML (with file and line).
-
-Gravity is the default ``(0, 0, -9.81)`` in the base link's frame.
+  irrelevant to dynamics), ``prismatic`` stays prismatic, ``fixed`` joints
+  are merged; the chain, merging of locked bodies, ignored branches and
+  gravity follow :mod:`symne.loaders.tree`.
+* Errors, one line each: ``floating`` and ``planar`` joints on the chain,
+  ``mimic`` joints on the chain, a moving link without ``<inertial>`` (no
+  silent zero mass), several chain ends without ``tip``, bad numbers, broken
+  trees, malformed XML (with file and line).
 """
 
 from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
-from ..model import DEFAULT_GRAVITY, DH, Inertia, Joint, Link, Origin, Robot, RobotModelError
-from ..transforms import matrix_rpy, rpy_matrix
-from .rigid_bodies import Body, lump
+from ..model import DEFAULT_GRAVITY, Inertia, Robot, RobotModelError
+from ..transforms import rpy_matrix
+from .tree import Inertial, Tree, TreeJoint, serial_chain
 
 __all__ = ["load_urdf"]
 
 MOVING = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
+# The message for each kind symne does not model, when it is on the chain.
 UNSUPPORTED = {
     "floating": "a floating joint (symne models fixed-base chains; pass base=<link> to start below it)",
     "planar": "a planar joint (symne models one-degree-of-freedom revolute and prismatic joints)",
 }
 URDF_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
-
-
-@dataclass
-class _Inertial:
-    mass: float
-    xyz: tuple[float, float, float]
-    rpy: tuple[float, float, float]
-    inertia: Inertia
-
-
-@dataclass
-class _Joint:
-    name: str
-    type: str
-    parent: str
-    child: str
-    xyz: tuple[float, float, float]
-    rpy: tuple[float, float, float]
-    axis: tuple[float, float, float]
-    mimic: str | None
-
-
-class _Frame:
-    """A rigid transform (rotation, translation); ``exact`` while it is still the identity."""
-
-    def __init__(self, rotation=None, translation=None):
-        self.exact = rotation is None
-        self.rotation = np.eye(3) if rotation is None else rotation
-        self.translation = np.zeros(3) if translation is None else translation
-
-    def then(self, xyz, rpy) -> _Frame:
-        r = rpy_matrix(rpy)
-        return _Frame(self.rotation @ r, self.translation + self.rotation @ np.asarray(xyz, dtype=float))
 
 
 class _Reader:
@@ -116,7 +69,7 @@ class _Reader:
             self.floats(origin.get("rpy"), 3, f"{what}: origin rpy", default=(0.0, 0.0, 0.0)),
         )
 
-    def inertial(self, link, name: str) -> _Inertial | None:
+    def inertial(self, link, name: str) -> Inertial | None:
         found = link.findall("inertial")
         if not found:
             return None
@@ -139,9 +92,9 @@ class _Reader:
         for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
             (moments[key],) = self.floats(tensor.get(key), 1, f"{where}: inertia {key}")
         xyz, rpy = self.origin(element, where)
-        return _Inertial(mass=m, xyz=xyz, rpy=rpy, inertia=Inertia(**moments))
+        return Inertial(mass=m, com=xyz, inertia=Inertia(**moments), rotation=rpy_matrix(rpy), rpy=rpy)
 
-    def joint(self, element) -> _Joint:
+    def joint(self, element) -> TreeJoint:
         name = element.get("name")
         if not name:
             raise self.fail("<joint>", "name: missing")
@@ -165,35 +118,17 @@ class _Reader:
             default=(1.0, 0.0, 0.0),
         )
         mimic = element.find("mimic")
-        return _Joint(
+        return TreeJoint(
             name=name,
-            type=kind,
+            type=MOVING.get(kind, kind),
             parent=ends["parent"],
             child=ends["child"],
             xyz=xyz,
+            rotation=rpy_matrix(rpy),
             rpy=rpy,
             axis=axis,
             mimic=None if mimic is None else (mimic.get("joint") or "?"),
         )
-
-
-def _check_link(link: Link, source: str) -> None:
-    """Run the model's own checks (PSD, triangle inequality, ...) on one URDF link.
-
-    A throwaway one-joint robot carries it, so the message is the model's,
-    naming the file and the link.
-    """
-    Robot(name="check", joints=(Joint("check", "revolute", DH(0.0, 0.0, 0.0), link),), source=source)
-
-
-def _link_of(inertial: _Inertial, name: str) -> Link:
-    return Link(
-        name=name,
-        mass=inertial.mass,
-        com=inertial.xyz,
-        inertia=inertial.inertia,
-        inertia_rpy=inertial.rpy,
-    )
 
 
 def _parse(path: Path, source: str):
@@ -209,7 +144,7 @@ def _parse(path: Path, source: str):
         raise RobotModelError(f"{source}: cannot read: {exc.strerror or exc}") from None
     if root.tag != "robot":
         raise reader.fail(f"root element is <{root.tag}>, expected <robot>")
-    links: dict[str, _Inertial | None] = {}
+    links: dict[str, Inertial | None] = {}
     for element in root.findall("link"):
         name = element.get("name")
         if not name:
@@ -217,7 +152,7 @@ def _parse(path: Path, source: str):
         if name in links:
             raise reader.fail(f"link {name!r}", "defined twice")
         links[name] = reader.inertial(element, name)
-    joints: dict[str, _Joint] = {}
+    joints: dict[str, TreeJoint] = {}
     for element in root.findall("joint"):
         joint = reader.joint(element)
         if joint.name in joints:
@@ -229,82 +164,8 @@ def _parse(path: Path, source: str):
     return root.get("name") or path.stem, links, joints, reader
 
 
-def _tree(links, joints, reader):
-    """Parent joint of each link and child joints of each link (document order)."""
-    parent_joint: dict[str, _Joint] = {}
-    children: dict[str, list[_Joint]] = {name: [] for name in links}
-    for joint in joints.values():
-        if joint.child in parent_joint:
-            other = parent_joint[joint.child].name
-            raise reader.fail(
-                f"link {joint.child!r}",
-                f"is the child of two joints ({other!r} and {joint.name!r}); a URDF must be a tree",
-            )
-        parent_joint[joint.child] = joint
-        children[joint.parent].append(joint)
-    return parent_joint, children
-
-
-def _choose_base(links, parent_joint, base, reader) -> str:
-    if base is not None:
-        if base not in links:
-            raise reader.fail("base", f"unknown link {base!r}")
-        return base
-    roots = [name for name in links if name not in parent_joint]
-    if not roots:
-        raise reader.fail("no root link: the joints form a loop")
-    if len(roots) > 1:
-        raise reader.fail(
-            f"several root links ({', '.join(map(repr, roots))}); a URDF is one tree (or pass base=<link>)"
-        )
-    return roots[0]
-
-
-def _subtree(start: str, children) -> list[str]:
-    out, stack = [], [start]
-    while stack:
-        name = stack.pop()
-        out.append(name)
-        stack.extend(j.child for j in reversed(children[name]))
-    return out
-
-
-def _path_to(base: str, tip: str, parent_joint) -> list[_Joint] | None:
-    """Joints from ``base`` down to ``tip``, or None if ``tip`` is not below ``base``."""
-    path, link = [], tip
-    while link != base:
-        joint = parent_joint.get(link)
-        if joint is None:
-            return None
-        path.append(joint)
-        link = joint.parent
-    return path[::-1]
-
-
-def _moving_ends(base: str, children) -> list[str]:
-    """Chain ends: child links of moving joints that have no moving joint below them.
-
-    Floating and planar joints count as moving here, so that they are reported, not cut off.
-    """
-    ends = []
-
-    def walk(link: str) -> bool:
-        any_moving = False
-        for joint in children[link]:
-            below = walk(joint.child)
-            if joint.type in MOVING or joint.type in UNSUPPORTED:
-                if not below:
-                    ends.append(joint.child)
-                any_moving = True
-            any_moving = any_moving or below
-        return any_moving
-
-    walk(base)
-    return ends
-
-
-def load_urdf(path, tip: str | None = None, base: str | None = None) -> Robot:
-    """A serial robot from a URDF file.
+def load_urdf(path, tip: str | None = None, base: str | None = None, lock=None, gravity=None) -> Robot:
+    """A serial robot from a URDF file (see :func:`symne.loaders.tree.serial_chain` for the rules).
 
     Parameters
     ----------
@@ -314,7 +175,12 @@ def load_urdf(path, tip: str | None = None, base: str | None = None) -> Robot:
         one branch and the chain ends at its last moving link.
     base : str, optional
         The link taken as the fixed base (default: the tree's root).  Links
-        outside its subtree are ignored; gravity is in its frame.
+        outside its subtree are ignored.
+    lock : dict, optional
+        Joint name to position for joints off the chain (default 0), or on it
+        to make them rigid.
+    gravity : 3 numbers, optional
+        In the root link's (the world's) frame; default ``(0, 0, -9.81)``.
 
     Raises
     ------
@@ -323,147 +189,15 @@ def load_urdf(path, tip: str | None = None, base: str | None = None) -> Robot:
     """
     path = Path(path)
     source = str(path)
-    robot_name, links, joints, reader = _parse(path, source)
-    parent_joint, children = _tree(links, joints, reader)
-    base = _choose_base(links, parent_joint, base, reader)
-
-    if tip is None:
-        ends = _moving_ends(base, children)
-        if not ends:
-            raise reader.fail(f"no moving joints below base link {base!r}")
-        if len(ends) > 1:
-            raise reader.fail(
-                f"the tree branches into several chains, ending at links {', '.join(map(repr, ends))}; "
-                "symne models one serial chain: choose its end with tip=<link>"
-            )
-        tip = ends[0]
-    elif tip not in links:
-        raise reader.fail("tip", f"unknown link {tip!r}")
-    path_joints = _path_to(base, tip, parent_joint)
-    if path_joints is None:
-        raise reader.fail("tip", f"link {tip!r} is not below base link {base!r}")
-    chain = [j for j in path_joints if j.type in MOVING or j.type in UNSUPPORTED]
-    for joint in chain:
-        if joint.type in UNSUPPORTED:
-            raise reader.fail(f"joint {joint.name!r}", f"type {joint.type!r}: {UNSUPPORTED[joint.type]}")
-        if joint.mimic is not None:
-            raise reader.fail(
-                f"joint {joint.name!r}",
-                f"mimics joint {joint.mimic!r}: mimic joints are not supported "
-                "(symne needs independent joint coordinates)",
-            )
-    if not chain:
-        raise reader.fail(f"no moving joints between base link {base!r} and tip link {tip!r}")
-    chain_index = {j.name: k for k, j in enumerate(chain, start=1)}
-    below_tip = set(_subtree(tip, children))
-
-    # Assign every link to a rigid body: 0 is the fixed base, k the link moved by chain joint k.
-    body_of: dict[str, int] = {base: 0}
-    frame_of: dict[str, _Frame] = {base: _Frame()}
-    merged, on_base, left_out = [], [], []
-    stack = [base]
-    while stack:  # depth first, in document order
-        link = stack.pop()
-        below = []
-        for joint in children[link]:
-            child = joint.child
-            if joint.name in chain_index:
-                body_of[child], frame_of[child] = chain_index[joint.name], _Frame()
-            elif joint.type == "fixed":
-                body_of[child] = body_of[link]
-                frame_of[child] = frame_of[link].then(joint.xyz, joint.rpy)
-                (merged if body_of[link] else on_base).append(child)
-            elif child in below_tip:
-                left_out.append(joint.name)
-                continue
-            elif joint.type in UNSUPPORTED:
-                raise reader.fail(f"joint {joint.name!r}", f"type {joint.type!r}: {UNSUPPORTED[joint.type]}")
-            else:
-                raise reader.fail(
-                    f"joint {joint.name!r}",
-                    f"{joint.type} joint on a side branch (to link {child!r}) off the chain "
-                    f"from {base!r} to {tip!r}; symne models one serial chain: make it fixed, "
-                    "or choose another tip",
-                )
-            below.append(child)
-        stack.extend(reversed(below))
-
-    # Lump each body's inertials in the frame of its chain link.
-    parts: dict[int, list[tuple[str, _Inertial, _Frame]]] = {k: [] for k in range(len(chain) + 1)}
-    for link, k in body_of.items():
-        inertial = links[link]
-        if inertial is not None:
-            _check_link(_link_of(inertial, link), source)
-            parts[k].append((link, inertial, frame_of[link]))
-
-    robot_joints = []
-    for k, joint in enumerate(chain, start=1):
-        frame = frame_of[joint.parent].then(joint.xyz, joint.rpy)
-        if frame_of[joint.parent].exact:
-            origin = Origin(xyz=joint.xyz, rpy=joint.rpy, axis=joint.axis)
-        else:
-            origin = Origin(
-                xyz=tuple(float(x) for x in frame.translation),
-                rpy=matrix_rpy(frame.rotation),
-                axis=joint.axis,
-            )
-        robot_joints.append(
-            Joint(
-                name=joint.name,
-                type=MOVING[joint.type],
-                placement=origin,
-                link=_body_link(joint, parts[k], reader),
-            )
-        )
-
-    description = f"From URDF {path.name}: chain {base!r} -> {tip!r}"
-    if on_base:
-        description += f"; fixed to the base (not modelled): {', '.join(on_base)}"
-    if merged:
-        description += f"; fixed links merged: {', '.join(merged)}"
-    if left_out:
-        description += f"; left out below the tip: joints {', '.join(left_out)}"
-    return Robot(
-        name=robot_name,
-        joints=robot_joints,
-        gravity=DEFAULT_GRAVITY,
-        description=description,
+    robot_name, links, joints, _ = _parse(path, source)
+    tree = Tree(
         source=source,
+        name=robot_name,
+        kind="URDF",
+        links=links,
+        joints=joints,
+        gravity=DEFAULT_GRAVITY,
+        unsupported=UNSUPPORTED,
+        filename=path.name,
     )
-
-
-def _body_link(joint: _Joint, parts, reader) -> Link:
-    name = joint.child
-    if not parts:
-        raise reader.fail(
-            f"link {name!r}",
-            f"moved by joint {joint.name!r} but has no <inertial> (nor has any link fixed to it): "
-            "symne will not assume a massless link; give it an <inertial> (mass 0 if you mean it)",
-        )
-    if len(parts) == 1:
-        link, inertial, frame = parts[0]
-        if frame.exact:  # the chain link itself: keep the file's numbers as written
-            return _link_of(inertial, name)
-        rotation = frame.rotation @ rpy_matrix(inertial.rpy)
-        return Link(
-            name=name,
-            mass=inertial.mass,
-            com=tuple(float(x) for x in frame.rotation @ np.asarray(inertial.xyz) + frame.translation),
-            inertia=inertial.inertia,
-            inertia_rpy=matrix_rpy(rotation),
-        )
-    bodies = []
-    for _, inertial, frame in parts:
-        own = Body(
-            mass=inertial.mass,
-            com=np.asarray(inertial.xyz, dtype=float),
-            inertia=rpy_matrix(inertial.rpy) @ inertial.inertia.matrix() @ rpy_matrix(inertial.rpy).T,
-        )
-        bodies.append(own.moved(frame.rotation, frame.translation))
-    total = lump(bodies)
-    return Link(
-        name=name,
-        mass=total.mass,
-        com=tuple(float(x) for x in total.com),
-        inertia=Inertia.from_matrix(total.inertia),
-    )
+    return serial_chain(tree, tip=tip, base=base, lock=lock, gravity=gravity)

@@ -139,9 +139,58 @@ class _Reader:
         self._approximated(where, max(abs(float(a) - b) for a, b in zip(out, u, strict=True)))
         return tuple(out)
 
+    def rotation(self, matrix, where: str) -> Mat:
+        """A rotation matrix as an exact rational rotation: from a rational quaternion.
+
+        ``R(w, x, y, z) / (w^2 + x^2 + y^2 + z^2)`` is exactly orthogonal for
+        any rational quaternion.  Scaled so its largest component is 1, the
+        quaternion of a quarter turn is exact (``(1, 0, 0, 1)``); others are
+        rationalised within about 1e-12, and the result says so.
+        """
+        m = [[float(x) for x in row] for row in matrix]
+        quat = _quaternion(m)
+        top = max(quat, key=abs)
+        parts = [Fraction(c / top).limit_denominator(_RECOGNISE_DENOMINATOR) for c in quat]
+        exact = _quaternion_matrix(parts)
+        error = max(abs(float(exact[i][j]) - m[i][j]) for i in range(3) for j in range(3))
+        if error > _EXACT_TOL:
+            parts = [Fraction(c / top).limit_denominator(_APPROX_DENOMINATOR) for c in quat]
+            exact = _quaternion_matrix(parts)
+            error = max(abs(float(exact[i][j]) - m[i][j]) for i in range(3) for j in range(3))
+            self._approximated(where, error)
+        return exact
+
     def _approximated(self, where: str, error: float):
         self.notes.append(f"{where}: rationalised within {error:.1e}")
         self.deviation = max(self.deviation, error)
+
+
+def _quaternion(m) -> tuple[float, float, float, float]:
+    """``(w, x, y, z)`` of a rotation matrix (Shepperd: from its largest diagonal combination)."""
+    t = m[0][0] + m[1][1] + m[2][2]
+    options = [t, m[0][0], m[1][1], m[2][2]]
+    k = max(range(4), key=lambda i: options[i])
+    if k == 0:
+        s = 2.0 * math.sqrt(1.0 + t)
+        return (s / 4, (m[2][1] - m[1][2]) / s, (m[0][2] - m[2][0]) / s, (m[1][0] - m[0][1]) / s)
+    if k == 1:
+        s = 2.0 * math.sqrt(1.0 + m[0][0] - m[1][1] - m[2][2])
+        return ((m[2][1] - m[1][2]) / s, s / 4, (m[0][1] + m[1][0]) / s, (m[0][2] + m[2][0]) / s)
+    if k == 2:
+        s = 2.0 * math.sqrt(1.0 + m[1][1] - m[0][0] - m[2][2])
+        return ((m[0][2] - m[2][0]) / s, (m[0][1] + m[1][0]) / s, s / 4, (m[1][2] + m[2][1]) / s)
+    s = 2.0 * math.sqrt(1.0 + m[2][2] - m[0][0] - m[1][1])
+    return ((m[1][0] - m[0][1]) / s, (m[0][2] + m[2][0]) / s, (m[1][2] + m[2][1]) / s, s / 4)
+
+
+def _quaternion_matrix(q) -> Mat:
+    w, x, y, z = q
+    n = w * w + x * x + y * y + z * z
+    return (
+        ((w * w + x * x - y * y - z * z) / n, 2 * (x * y - w * z) / n, 2 * (x * z + w * y) / n),
+        (2 * (x * y + w * z) / n, (w * w - x * x + y * y - z * z) / n, 2 * (y * z - w * x) / n),
+        (2 * (x * z - w * y) / n, 2 * (y * z + w * x) / n, (w * w - x * x - y * y + z * z) / n),
+    )
 
 
 def _rational_sqrt(x: Fraction) -> Fraction | None:
@@ -225,8 +274,13 @@ def _frames(reader: _Reader, placement, where: str):
         post_r = _mm(_rot_z(ct_st), _rot_x(ca_sa))
         post_p = _vadd(_mv(_rot_z(ct_st), (a, Fraction(0), Fraction(0))), (Fraction(0), Fraction(0), d))
         return _I3, zero3, z, post_r, post_p
+    rotation = (
+        _rpy(reader, placement.rpy, f"{where}: origin.rpy")
+        if placement.rotation is None
+        else reader.rotation(placement.rotation, f"{where}: origin.rotation")
+    )
     return (
-        _rpy(reader, placement.rpy, f"{where}: origin.rpy"),
+        rotation,
         tuple(reader.number(x) for x in placement.xyz),
         reader.unit(placement.axis, f"{where}: axis"),
         _I3,
@@ -262,7 +316,11 @@ def exact_constants(robot: Robot) -> ExactRobot:
             tuple(reader.number(x) for x in row)
             for row in ((i.ixx, i.ixy, i.ixz), (i.ixy, i.iyy, i.iyz), (i.ixz, i.iyz, i.izz))
         )
-        r_in = _rpy(reader, link.inertia_rpy, f"link {link.name!r}: inertia_rpy")
+        r_in = (
+            _rpy(reader, link.inertia_rpy, f"link {link.name!r}: inertia_rpy")
+            if link.inertia_rotation is None
+            else reader.rotation(link.inertia_rotation, f"link {link.name!r}: inertia_rotation")
+        )
         joints.append(
             ExactJoint(
                 prismatic=joint.type == "prismatic",
