@@ -25,7 +25,13 @@ import numpy as np
 from ..kinematics import placement_frames
 from ..model import Robot
 
-__all__ = ["to_pinocchio", "pinocchio_configuration", "import_pinocchio"]
+__all__ = [
+    "to_pinocchio",
+    "pinocchio_configuration",
+    "import_pinocchio",
+    "reduced_urdf_model",
+    "dynamics_errors",
+]
 
 
 def import_pinocchio():
@@ -127,3 +133,88 @@ def pinocchio_configuration(model, q) -> np.ndarray:
         else:  # unbounded revolute: a point on the unit circle
             out[iq], out[iq + 1] = np.cos(q[iv]), np.sin(q[iv])
     return out
+
+
+def reduced_urdf_model(path, robot: Robot, lock=None):
+    """Pinocchio's own reading of a URDF file, reduced to ``robot``'s chain.
+
+    ``pinocchio.buildModelFromUrdf`` (its own parser, independent of symne's)
+    then ``buildReducedModel`` with every joint not in ``robot`` locked at
+    ``lock`` (0 where not given): the reference for symne's merging of
+    locked bodies.  Gravity is Pinocchio's default in the root frame unless
+    ``robot`` was loaded with another (pass the same to both).
+    """
+    pin = import_pinocchio()
+    full = pin.buildModelFromUrdf(str(path))
+    # A link and a joint of one name give two frames of one name, which
+    # buildReducedModel cannot tell apart: rename the later ones (frames are
+    # names only here; the dynamics do not use them).
+    seen = set()
+    for frame in full.frames:
+        if frame.name in seen:
+            frame.name = f"{frame.name}#{frame.type}"
+        seen.add(frame.name)
+    chain = {j.name for j in robot.joints}
+    q0 = pin.neutral(full)
+    locked = []
+    for jid in range(1, full.njoints):
+        name = full.names[jid]
+        if name in chain and name not in (lock or {}):
+            continue
+        jm = full.joints[jid]
+        value = float((lock or {}).get(name, 0.0))
+        if jm.nq == 1:
+            q0[jm.idx_q] = value
+        elif jm.nq == 2 and jm.nv == 1:  # unbounded revolute: (cos q, sin q)
+            q0[jm.idx_q], q0[jm.idx_q + 1] = np.cos(value), np.sin(value)
+        locked.append(jid)
+    reduced = pin.buildReducedModel(full, locked, q0)
+    names = [reduced.names[i] for i in range(1, reduced.njoints)]
+    if names != [j.name for j in robot.joints]:
+        raise ValueError(
+            f"Pinocchio's reduced chain {names} differs from symne's {[j.name for j in robot.joints]}"
+        )
+    return reduced
+
+
+def dynamics_errors(robot: Robot, model, samples: int = 5, seed: int = 0) -> dict:
+    """Largest relative difference between symne and a Pinocchio model of the same chain.
+
+    Over ``samples`` seeded random states: ``M``, ``g``, ``c = C qd``,
+    ``C^T qd`` (factorization-independent: every skew-consistent ``C`` gives
+    ``Mdot qd - c``) and inverse dynamics, each as ``max |a - b| / max(1, max |b|)``.
+    """
+    from .. import dynamics as dyn
+
+    pin = import_pinocchio()
+    data = model.createData()
+    rng = np.random.default_rng(seed)
+    worst = {"M": 0.0, "g": 0.0, "c": 0.0, "CTqd": 0.0, "rnea": 0.0}
+
+    def err(a, b):
+        return float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b)))))
+
+    for _ in range(samples):
+        q = rng.uniform(-np.pi, np.pi, robot.dof)
+        for k, j in enumerate(robot.joints):
+            if j.type == "prismatic":
+                q[k] = rng.uniform(-0.2, 0.2)
+        qd, qdd = rng.uniform(-2, 2, (2, robot.dof))
+        qp = pinocchio_configuration(model, q)
+        m = pin.crba(model, data, qp)
+        m = np.triu(m) + np.triu(m, 1).T
+        g = pin.computeGeneralizedGravity(model, data, qp)
+        c = pin.nonLinearEffects(model, data, qp, qd) - g
+        cmat = pin.computeCoriolisMatrix(model, data, qp, qd)
+        tau = pin.rnea(model, data, qp, qd, qdd)
+        mine = {
+            "M": dyn.mass_matrix(robot, q),
+            "g": dyn.gravity_torques(robot, q),
+            "c": dyn.coriolis_vector(robot, q, qd),
+            "CTqd": dyn.coriolis_transpose_qd(robot, q, qd),
+            "rnea": dyn.rnea(robot, q, qd, qdd),
+        }
+        ref = {"M": m, "g": g, "c": c, "CTqd": cmat.T @ qd, "rnea": tau}
+        for key in worst:
+            worst[key] = max(worst[key], err(mine[key], ref[key]))
+    return worst

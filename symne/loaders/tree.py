@@ -105,14 +105,17 @@ class _Frame:
 
 def _motion(joint: TreeJoint, value: float):
     """The joint's own motion at position ``value``: (rotation, translation) in the joint frame."""
+    if joint.type not in MOVING:  # fixed, or a floating/planar joint at its neutral position
+        return np.eye(3), np.zeros(3)
     axis = np.asarray(joint.axis, dtype=float)
-    axis = axis / np.linalg.norm(axis)
+    norm = np.linalg.norm(axis)
+    if norm == 0:  # no direction to move in (the model refuses it on the chain)
+        return np.eye(3), np.zeros(3)
+    axis = axis / norm
     if joint.type == "prismatic":
         return np.eye(3), value * axis
-    if joint.type == "revolute":
-        k = skew(axis)
-        return np.eye(3) + math.sin(value) * k + (1.0 - math.cos(value)) * (k @ k), np.zeros(3)
-    return np.eye(3), np.zeros(3)  # fixed, or a floating/planar joint at its neutral position
+    k = skew(axis)
+    return np.eye(3) + math.sin(value) * k + (1.0 - math.cos(value)) * (k @ k), np.zeros(3)
 
 
 def _placement(joint: TreeJoint, value: float):

@@ -1,0 +1,161 @@
+"""Real robot descriptions end to end: example-robot-data's URDF arms against Pinocchio's own parser."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import symne
+from symne.interop.example_robots import ARMS, arm_path, robots_dir
+
+pin = pytest.importorskip("pinocchio")
+from symne.interop.pinocchio import dynamics_errors, reduced_urdf_model  # noqa: E402
+
+needs_corpus = pytest.mark.skipif(robots_dir() is None, reason="example-robot-data is not installed")
+TOL = 1e-12
+
+
+@needs_corpus
+def test_the_corpus_has_at_least_ten_arms_including_branched_and_mounted_ones():
+    assert len(ARMS) >= 10
+    assert all(arm_path(a).is_file() for a in ARMS)
+    robots = {a.name: symne.load_robot(arm_path(a), **a.options()) for a in ARMS}
+    merged = [n for n, r in robots.items() if "merged through locked joints" in r.description]
+    ignored = [n for n, r in robots.items() if "ignored (moving, on the fixed base)" in r.description]
+    assert {"panda", "tiago", "talos_left", "icub_right"} <= set(merged)
+    assert {"baxter_right", "icub_right", "b1_z1", "anymal_kinova"} <= set(ignored)
+
+
+@needs_corpus
+@pytest.mark.parametrize("arm", ARMS, ids=[a.name for a in ARMS])
+def test_each_arm_matches_pinocchios_reduced_model(arm):
+    path = arm_path(arm)
+    robot = symne.load_robot(path, **arm.options())
+    model = reduced_urdf_model(path, robot, arm.lock)
+    errors = dynamics_errors(robot, model, samples=4, seed=7)
+    assert max(errors.values()) < TOL, errors
+
+
+@needs_corpus
+def test_locking_fingers_open_matches_pinocchio_at_that_configuration():
+    arm = next(a for a in ARMS if a.name == "panda")
+    lock = {"panda_finger_joint1": 0.03, "panda_finger_joint2": 0.01}
+    robot = symne.load_robot(arm_path(arm), tip=arm.tip, lock=lock)
+    closed = symne.load_robot(arm_path(arm), tip=arm.tip)
+    assert robot.fingerprint() != closed.fingerprint()
+    errors = dynamics_errors(robot, reduced_urdf_model(arm_path(arm), robot, lock), samples=3)
+    assert max(errors.values()) < TOL, errors
+
+
+# --- composed rotations near gimbal lock ------------------------------------------------------
+
+_LINK = '<link name="{0}"><inertial><origin xyz="0.01 0.02 0.1" rpy="{1}"/><mass value="1.3"/>' + (
+    '<inertia ixx="0.02" ixy="0.001" ixz="-0.002" iyy="0.03" iyz="0.0015" izz="0.025"/></inertial></link>'
+)
+
+
+def _gimbal_urdf(eps: float) -> str:
+    """Rotations that compose to pitch pi/2 - eps: fixed joints into moving joints' origins, into inertials.
+
+    ``rpy(r, p, y) = rpy(0, p/2, y) rpy(r, p/2, 0)``: each half is harmless, the product is near gimbal lock.
+    """
+    half = repr((math.pi / 2 - eps) / 2)
+    parts = [
+        '<link name="base"/>',
+        f'<joint name="mount" type="fixed"><parent link="base"/><child link="plate"/>'
+        f'<origin xyz="0.1 0 0.2" rpy="0 {half} -0.2"/></joint>',
+        '<link name="plate"/>',
+    ]
+    parent = "plate"
+    for k in range(1, 4):
+        parts += [
+            f'<joint name="j{k}" type="revolute"><parent link="{parent}"/><child link="l{k}"/>'
+            f'<origin xyz="0 0.05 0.3" rpy="0.3 {half} 0"/><axis xyz="0 0 1"/>'
+            '<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>',
+            # l2 has no inertial of its own: s2's, composed, is its only one.
+            _LINK.format(f"l{k}", f"0.2 {half} 0.1") if k != 2 else '<link name="l2"/>',
+            f'<joint name="f{k}" type="fixed"><parent link="l{k}"/><child link="s{k}"/>'
+            f'<origin xyz="0.02 0 0.1" rpy="0 {half} 1.1"/></joint>',
+            _LINK.format(f"s{k}", f"-0.5 {half} 0"),
+            f'<joint name="g{k}" type="fixed"><parent link="s{k}"/><child link="t{k}"/>'
+            f'<origin xyz="0 0 0.05" rpy="0 0 0"/></joint>',
+            f'<link name="t{k}"/>',
+        ]
+        parent = f"t{k}"
+    return '<?xml version="1.0"?>\n<robot name="gimbal">\n' + "\n".join(parts) + "\n</robot>\n"
+
+
+@pytest.mark.parametrize("eps", [1e-12, 1e-9, 1e-6, 1e-3])
+def test_composed_rotations_near_pitch_pi_2_keep_full_precision(tmp_path, eps):
+    path = tmp_path / "gimbal.urdf"
+    path.write_text(_gimbal_urdf(eps))
+    robot = symne.load_robot(path)
+    assert all(j.placement.rotation is not None for j in robot.joints)
+    assert robot.joints[1].link.inertia_rotation is not None
+    model = reduced_urdf_model(path, robot)
+    errors = dynamics_errors(robot, model, samples=4, seed=3)
+    assert max(errors.values()) < TOL, errors
+
+
+def test_unchanged_robots_keep_their_fingerprints():
+    # Nothing composed: the placement carries no matrix, the dictionary is as it was.
+    from pathlib import Path
+
+    robot = symne.load_robot(Path(__file__).parent / "data" / "arm_fixed_offsets.urdf")
+    assert robot.joints[3].link.inertia_rotation is None
+    assert "rotation" not in robot.to_dict()["joints"][3]["placement"]
+
+
+# --- gravity and tilted bases -------------------------------------------------------------------
+
+
+def test_a_tilted_mount_turns_gravity_into_the_base_frame(tmp_path):
+    text = _gimbal_urdf(0.3).replace('<link name="base"/>', '<link name="world"/><link name="base"/>', 1)
+    text = text.replace(
+        '<joint name="mount"',
+        '<joint name="tilt" type="fixed"><parent link="world"/><child link="base"/>'
+        '<origin xyz="0 0 1" rpy="0.4 -0.6 0.2"/></joint>\n<joint name="mount"',
+        1,
+    )
+    path = tmp_path / "tilted.urdf"
+    path.write_text(text)
+    for gravity in (None, (0.5, -1.0, -9.0)):
+        tilted = symne.load_robot(path, base="base", gravity=gravity)
+        from_world = symne.load_robot(path, gravity=gravity)
+        assert not np.allclose(tilted.gravity, (0, 0, -9.81))
+        model = reduced_urdf_model(path, tilted)
+        if gravity is not None:
+            model.gravity = pin.Motion(np.array(gravity), np.zeros(3))
+        for robot in (tilted, from_world):
+            errors = dynamics_errors(robot, model, samples=3)
+            assert max(errors.values()) < TOL, errors
+
+
+def test_gravity_option_for_toml_robots_is_in_the_base_frame():
+    robot = symne.load_robot("lwr3", gravity=(0.0, 9.81, 0.0))
+    assert robot.gravity == (0.0, 9.81, 0.0)
+    with pytest.raises(symne.RobotModelError, match="gravity: expected 3 finite numbers"):
+        symne.load_robot("lwr3", gravity=(0.0, 1.0))
+
+
+# --- relaxed refusals ------------------------------------------------------------------------------
+
+
+def test_an_inertia_zero_up_to_rounding_loads_and_a_wrong_one_still_fails(tmp_path):
+    def robot(tensor):
+        return (
+            '<?xml version="1.0"?><robot name="r"><link name="base"/>'
+            '<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>'
+            '<axis xyz="0 0 1"/></joint>'
+            f'<link name="l1"><inertial><mass value="1"/><inertia {tensor}/></inertial></link></robot>'
+        )
+
+    ok = tmp_path / "ok.urdf"
+    ok.write_text(robot('ixx="0" ixy="0" ixz="1.36e-20" iyy="0" iyz="0" izz="0"'))  # iCub's
+    assert symne.load_robot(ok).dof == 1
+    bad = tmp_path / "bad.urdf"
+    bad.write_text(robot('ixx="1e-6" ixy="0" ixz="5e-6" iyy="1e-6" iyz="0" izz="1e-6"'))
+    with pytest.raises(symne.RobotModelError, match="positive semi-definite"):
+        symne.load_robot(bad)
