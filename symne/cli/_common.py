@@ -29,3 +29,79 @@ def run_main(group: click.Group, argv) -> int:
         click.echo(f"Error: {e}", err=True)
         return 2
     return rv if isinstance(rv, int) else 0
+
+
+# --- the robot a command works on: ROBOT plus --base/--tip/--gravity/--lock, the same everywhere ------
+
+_ROBOT_OPTIONS = (
+    click.option(
+        "--base", default=None, metavar="LINK", help="URDF/MJCF: the link taken as the fixed base [root]."
+    ),
+    click.option(
+        "--tip", default=None, metavar="LINK", help="URDF/MJCF: the link the chain ends at [the only end]."
+    ),
+    click.option(
+        "--gravity",
+        "gravity_text",
+        default=None,
+        metavar="GX,GY,GZ",
+        help="Gravity in m/s^2: world frame for URDF/MJCF, base frame for TOML [the file's].",
+    ),
+    click.option(
+        "--lock",
+        "lock_items",
+        multiple=True,
+        metavar="JOINT=VALUE",
+        help="URDF/MJCF: hold JOINT at VALUE (rad or m); joints off the chain are merged at their "
+        "lock position, 0 unless given. Repeatable.",
+    ),
+)
+
+
+# The keyword names the options arrive under, for commands that collect ``**options``.
+ROBOT_OPTION_NAMES = ("base", "tip", "gravity_text", "lock_items")
+
+
+def robot_options(command):
+    """Add ``--base``, ``--tip``, ``--gravity`` and ``--lock`` to a command (see :func:`load_cli_robot`)."""
+    for option in reversed(_ROBOT_OPTIONS):
+        command = option(command)
+    return command
+
+
+def _gravity(text):
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 3:
+        raise UserError(f"--gravity {text}: expected three numbers gx,gy,gz such as 0,0,-9.81")
+    return values
+
+
+def _lock(items) -> dict:
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        try:
+            number = float(value)
+        except ValueError:
+            number = None
+        if not sep or not name or number is None:
+            raise UserError(f"--lock {item}: expected JOINT=VALUE such as panda_finger_joint1=0.02")
+        out[name.strip()] = number
+    return out
+
+
+def load_cli_robot(robot, base=None, tip=None, gravity_text=None, lock_items=()):
+    """The robot of a command: ``symne.load_robot`` with the shared options, errors as one line."""
+    from ..loaders import load_robot
+
+    options = {"base": base, "tip": tip, "gravity": _gravity(gravity_text), "lock": _lock(lock_items) or None}
+    try:
+        return load_robot(robot, **options)
+    except (RobotModelError, OSError) as exc:
+        raise UserError(str(exc).splitlines()[0] if str(exc) else f"robot {robot!r}: cannot load") from None

@@ -7,24 +7,11 @@ from pathlib import Path
 
 import click
 
-from ._common import UserError
+from ._common import UserError, load_cli_robot, robot_options
 
 # Raw closed form of a dense random chain: 360 000 operations in C at N = 5
 # (20 s to derive, minutes to compile), 3.5 million at N = 6 (6 min to derive).
 CHAIN_RAW_MAX_DOF = 5
-
-
-def _load(robot: str):
-    try:
-        from .. import load_robot
-    except ImportError:
-        raise UserError(
-            f"robot {robot!r}: robot loading (symne.load_robot) is not available in this build; use --dof N"
-        ) from None
-    try:
-        return load_robot(robot)
-    except (ValueError, OSError, KeyError) as exc:
-        raise UserError(str(exc).splitlines()[0] if str(exc) else f"robot {robot!r}: cannot load") from None
 
 
 def _writable(path: Path, option: str) -> Path:
@@ -83,6 +70,7 @@ def _writable(path: Path, option: str) -> Path:
     help="Keep the generated packages in this folder (default: a temporary one).",
 )
 @click.option("-q", "--quiet", is_flag=True, help="No progress lines on stderr.")
+@robot_options
 def bench(
     robot,
     dof_text,
@@ -98,6 +86,7 @@ def bench(
     plot_path,
     keep_dir,
     quiet,
+    **robot_choice,
 ):
     """Time the Coriolis terms by every route: closed form against the NE* recursion (paper, Sect. V).
 
@@ -145,7 +134,9 @@ def bench(
         work_dir=keep_dir,
     )
     chain_options = replace(options, raw_max_dof=CHAIN_RAW_MAX_DOF if raw_max_dof is None else raw_max_dof)
-    robots = ([_load(robot)] if robot is not None else []) + [
+    if robot is None and any(v not in (None, ()) for v in robot_choice.values()):
+        raise UserError("--base, --tip, --gravity and --lock: apply to a ROBOT")
+    robots = ([load_cli_robot(robot, **robot_choice)] if robot is not None else []) + [
         (random_dh_robot(n, seed), chain_options) for n in dofs
     ]
 

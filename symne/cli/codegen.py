@@ -7,7 +7,7 @@ import time
 import click
 
 from ..model import RobotModelError
-from ._common import UserError
+from ._common import UserError, load_cli_robot, robot_options
 
 
 @click.command()
@@ -39,7 +39,8 @@ from ._common import UserError
     help="Write the closed-form functions as raw expanded expressions (the paper's MATLAB setting).",
 )
 @click.option("-q", "--quiet", is_flag=True, help="No progress lines on stderr.")
-def codegen(robot, out_dir, targets, variant, no_cse, quiet):
+@robot_options
+def codegen(robot, out_dir, targets, variant, no_cse, quiet, **robot_choice):
     """Generate the dynamics of ROBOT (a built-in name or a robot file) as NumPy and C code.
 
     The output is a Python package: numpy_backend (NumPy only), a C99 header and
@@ -52,6 +53,9 @@ def codegen(robot, out_dir, targets, variant, no_cse, quiet):
     from ..codegen import CodegenError, OutputError, generate_package
 
     start = time.perf_counter()
+    # With chain options the robot is loaded here; without, by name, so the package can name its source.
+    if any(v not in (None, ()) for v in robot_choice.values()):
+        robot = load_cli_robot(robot, **robot_choice)
 
     def progress(step, total, label):
         if not quiet:

@@ -10,6 +10,7 @@ import click
 from .. import robots as builtin
 from ..loaders import load_robot
 from ..model import DH, Robot
+from ._common import load_cli_robot, robot_options
 
 _PI_FRACTIONS = (1, 2, 3, 4, 6, 8, 12)
 
@@ -144,6 +145,7 @@ def _info_dict(robot: Robot) -> dict:
     data = _summary(robot)
     data["source"] = robot.source
     data["gravity"] = list(robot.gravity)
+    data["notes"] = list(robot.notes)
     joints = robot.to_dict()["joints"]
     for entry, joint in zip(joints, robot.joints, strict=True):
         entry["reflected_inertia"] = joint.reflected_inertia
@@ -153,17 +155,14 @@ def _info_dict(robot: Robot) -> dict:
 
 @click.command()
 @click.argument("robot")
-@click.option(
-    "--tip", default=None, help="URDF only: the link the chain ends at (default: the only chain end)."
-)
-@click.option("--base", default=None, help="URDF only: the link taken as the fixed base (default: the root).")
+@robot_options
 @click.option("--json", "as_json", is_flag=True, help="Print everything as JSON.")
-def info(robot, tip, base, as_json):
+def info(robot, as_json, **robot_choice):
     """Show a robot: joints and placements, link inertial data, total mass, gravity, fingerprint.
 
-    ROBOT is a built-in name (see `symne robots`) or a .toml or .urdf file.
+    ROBOT is a built-in name (see `symne robots`) or a .toml, .urdf or MJCF .xml file.
     """
-    model = load_robot(robot, tip=tip, base=base)
+    model = load_cli_robot(robot, **robot_choice)
     if as_json:
         click.echo(json.dumps(_info_dict(model), indent=2))
         return
@@ -173,6 +172,8 @@ def info(robot, tip, base, as_json):
     ]
     if model.description:
         lines.append(model.description)
+    if model.notes:
+        lines += ["Reduced to the chain:", *(f"  {note}" for note in model.notes)]
     lines += [
         f"source:      {model.source}",
         f"gravity:     {_vector(model.gravity)} m/s^2 (base frame)",

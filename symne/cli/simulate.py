@@ -8,18 +8,9 @@ from pathlib import Path
 
 import click
 
-from ._common import UserError
+from ._common import ROBOT_OPTION_NAMES, UserError, load_cli_robot, robot_options
 
 BACKENDS = ("auto", "library", "c", "numpy")
-
-
-def _load(robot: str):
-    from .. import load_robot
-
-    try:
-        return load_robot(robot)
-    except (ValueError, OSError, KeyError) as exc:
-        raise UserError(str(exc).splitlines()[0] if str(exc) else f"robot {robot!r}: cannot load") from None
 
 
 def _numbers(text: str | None, option: str, count: int | None = None):
@@ -147,6 +138,7 @@ def _check_plot_target(path: str) -> None:
 )
 @click.option("--plot", "plot_path", metavar="FILE.png", help="Draw errors and residuals to a PNG.")
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
+@robot_options
 def simulate(robot, plot_path, as_json, backend, **options):
     """Simulate ROBOT under passivity-based control, inject a fault and detect it.
 
@@ -158,7 +150,7 @@ def simulate(robot, plot_path, as_json, backend, **options):
     """
     from ..control.scenarios import Scenario, run_scenario
 
-    model = _load(robot)
+    model = load_cli_robot(robot, **{k: options.pop(k) for k in ROBOT_OPTION_NAMES})
     n = model.dof
     if plot_path is not None:
         _check_plot_target(plot_path)

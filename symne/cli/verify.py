@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ._common import UserError
+from ._common import UserError, load_cli_robot, robot_options
 
 
 def _parse_dof(text):
@@ -34,15 +34,6 @@ def _parse_variants(text):
         except ValueError:
             raise UserError(f"--variants: expected four bits such as 0001, got {item.strip()!r}") from None
     return out
-
-
-def _load(robot: str):
-    from ..loaders import load_robot
-
-    try:
-        return load_robot(robot)
-    except (ValueError, OSError) as exc:
-        raise UserError(str(exc).splitlines()[0] if str(exc) else f"--robot {robot}: cannot load") from None
 
 
 def _check_certificate(path: str, as_json: bool) -> int:
@@ -120,6 +111,7 @@ def _check_certificate(path: str, as_json: bool) -> int:
 )
 @click.option("--check-certificate", metavar="FILE", help="Re-check a certificate exactly and in floats.")
 @click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
+@robot_options
 def verify(
     dof_text,
     joints,
@@ -138,6 +130,7 @@ def verify(
     certificates_dir,
     check_certificate,
     no_progress,
+    **robot_choice,
 ):
     """Prove which of the 16 NE* variants give Mdot = C* + C*^T.
 
@@ -179,7 +172,9 @@ def verify(
         if certificates.exists() and not certificates.is_dir():
             raise UserError(f"--certificates {certificates}: exists and is not a folder")
     variants = _parse_variants(variants_text)
-    model = _load(robot) if robot is not None else None
+    if robot is None and any(v not in (None, ()) for v in robot_choice.values()):
+        raise UserError("--base, --tip, --gravity and --lock: apply with --robot")
+    model = load_cli_robot(robot, **robot_choice) if robot is not None else None
 
     from ..verify import verify_variants
 
