@@ -159,3 +159,65 @@ def test_an_inertia_zero_up_to_rounding_loads_and_a_wrong_one_still_fails(tmp_pa
     bad.write_text(robot('ixx="1e-6" ixy="0" ixz="5e-6" iyy="1e-6" iyz="0" izz="1e-6"'))
     with pytest.raises(symne.RobotModelError, match="positive semi-definite"):
         symne.load_robot(bad)
+
+
+# --- verify --robot: the general theorem plus the robot's own numbers -------------------------------
+
+
+def test_verify_auto_on_a_robot_proves_the_theorem_and_refutes_exactly():
+    from symne.verify import verify_variants
+
+    report = verify_variants(robot=symne.load_robot("lwr3"))
+    assert report.engine == "auto" and report.passing == ["0001", "1110"]
+    assert {r.proof for r in report.variants if r.skew_consistent} == {"theorem"}
+    assert {r.proof for r in report.variants if not r.skew_consistent} == {"robot (exact witness)"}
+    assert report.strategy["theorem"]["joints"] == "RRRRRRR" and not report.strategy["contradictions"]
+    # Degenerate geometry: the planar arm passes more variants, on its own numbers only.
+    planar = verify_variants(robot=symne.load_robot("planar2r"))
+    assert len(planar.passing) == 16 and planar.strategy["theorem"]["passing"] == ["0001", "1110"]
+    assert planar.result("0100").proof == "robot (random points)"
+
+
+def test_memory_guard_stops_a_growing_computation_with_a_clear_message():
+    from symne.memory import MemoryGuard, MemoryLimitError, resident_bytes
+
+    start = resident_bytes()
+    assert start > 0
+    with pytest.raises(MemoryLimitError, match="past the memory bound"):
+        with MemoryGuard("growing", limit=start + 200 * 2**20, interval=0.01):
+            hoard = []
+            for _ in range(400):  # up to 800 MiB, stopped near 200
+                hoard.append(np.ones(2**18))
+                import time
+
+                time.sleep(0.005)
+    del hoard
+
+
+@needs_corpus
+@pytest.mark.parametrize("name", ["panda", "tiago"])
+def test_cli_commands_take_the_robot_options(name, tmp_path, capsys):
+    from symne.cli import main
+
+    arm = next(a for a in ARMS if a.name == name)
+    options = [str(arm_path(arm))]
+    for flag, value in (("--tip", arm.tip), ("--base", arm.base)):
+        if value:
+            options += [flag, value]
+    assert (
+        main(
+            ["info", *options, "--lock", "arm_1_joint=0.1" if name == "tiago" else "panda_finger_joint1=0.02"]
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "Reduced to the chain:" in out and "locked at" in out
+    assert main(["verify", "--robot", *options, "--json", "--no-progress"]) == 0
+    import json
+
+    data = json.loads(capsys.readouterr().out)
+    assert data["passing"] == ["0001", "1110"] and data["engine"] == "auto"
+    assert main(["info", *options, "--gravity", "0,0"]) == 2
+    assert "--gravity 0,0: expected three numbers" in capsys.readouterr().err
+    assert main(["info", *options, "--lock", "nonsense"]) == 2
+    assert "--lock nonsense: expected JOINT=VALUE" in capsys.readouterr().err

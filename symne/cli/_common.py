@@ -14,9 +14,15 @@ class UserError(click.ClickException):
 
 
 def run_main(group: click.Group, argv) -> int:
-    """Run the click group; never let a user's mistake end in a traceback."""
+    """Run the click group; never let a user's mistake end in a traceback, nor memory grow unbounded."""
+    from ..memory import MemoryGuard, MemoryLimitError
+
     try:
-        rv = group.main(args=list(argv), prog_name="symne", standalone_mode=False)
+        with MemoryGuard("symne " + " ".join(list(argv)[:1])):
+            rv = group.main(args=list(argv), prog_name="symne", standalone_mode=False)
+    except MemoryLimitError as e:
+        click.echo(f"Error: {e}", err=True)
+        return 3
     except click.exceptions.Abort:
         click.echo("Aborted.", err=True)
         return 130

@@ -74,10 +74,12 @@ def _check_certificate(path: str, as_json: bool) -> int:
 @click.option("--robot", metavar="NAME|FILE", help="A concrete robot instead: built-in name or robot file.")
 @click.option(
     "--engine",
-    type=click.Choice(["symbolic", "exact"]),
-    default="symbolic",
+    type=click.Choice(["auto", "symbolic", "exact"]),
+    default="auto",
     show_default=True,
-    help="Exact polynomial identities, or random points of prime fields (fast for large N).",
+    help="Exact polynomial identities (symbolic), or random points of prime fields (exact; fast for "
+    "large N). auto: symbolic for a general chain; for --robot the general theorem for its joint types "
+    "plus exact evaluation on its own numbers (seconds; symbolic on a robot can take GB).",
 )
 @click.option(
     "--formulation",

@@ -39,7 +39,7 @@ from .report import VariantResult, VerifyReport
 from .robot_chain import RobotChain, exact_constants
 from .world import WorldChain, rigid_body_rule
 
-ENGINES = ("symbolic", "exact")
+ENGINES = ("auto", "symbolic", "exact")
 FORMULATIONS = ("world", "dh")
 BACKENDS = ("flint", "sympy")
 
@@ -49,7 +49,7 @@ def verify_variants(
     joints: str | None = None,
     *,
     robot: Robot | None = None,
-    engine: str = "symbolic",
+    engine: str = "auto",
     formulation: str = "world",
     backend: str = "flint",
     planar: bool = False,
@@ -73,9 +73,13 @@ def verify_variants(
     robot : Robot, optional
         A concrete robot instead of a general chain (excludes ``dof``,
         ``joints``, ``formulation`` and ``planar``).
-    engine : {"symbolic", "exact"}
+    engine : {"auto", "symbolic", "exact"}
         Exact polynomial identities, or random points of prime fields with a
-        Schwartz-Zippel bound (fast for large ``N``).
+        Schwartz-Zippel bound (fast for large ``N``).  ``"auto"`` is
+        ``"symbolic"`` for a general chain; for a robot it proves the general
+        theorem for its joint types and evaluates its own numbers exactly (see
+        :mod:`symne.verify.robot_strategy`: sound, and seconds where the
+        robot's own symbolic problem can take minutes and gigabytes).
     formulation : {"world", "dh"}
         Trig-free world-frame variables, or the paper's symbolic DH rows.
     backend : {"flint", "sympy"}
@@ -110,6 +114,25 @@ def verify_variants(
     ValueError
         On inconsistent or invalid arguments (one line, naming the argument).
     """
+    if engine == "auto":
+        if robot is not None and isinstance(robot, Robot) and dof is None and joints is None:
+            if formulation not in ("world", "robot") or planar or derivative_rule is not None:
+                _chain(
+                    dof, joints, robot, "exact", formulation, backend, planar, derivative_rule
+                )  # its errors
+            from .robot_strategy import verify_robot
+
+            return verify_robot(
+                robot,
+                variants=variants,
+                trials=trials,
+                seed=seed,
+                jobs=jobs,
+                exhaustive=exhaustive,
+                backend=backend,
+                progress=progress,
+            )
+        engine = "symbolic"
     started = time.perf_counter()
     chain, formulation, robot_info = _chain(
         dof, joints, robot, engine, formulation, backend, planar, derivative_rule

@@ -5,8 +5,10 @@ JSON schema ``symne-verify/1`` (:meth:`VerifyReport.to_dict`)
 ``schema``       ``"symne-verify/1"``
 ``dof``          number of joints ``N``
 ``joints``       joint letters, e.g. ``"RRPR"``
-``engine``       ``"symbolic"`` (exact polynomial identities) or ``"exact"``
-                 (random points of prime fields)
+``engine``       ``"symbolic"`` (exact polynomial identities), ``"exact"``
+                 (random points of prime fields) or ``"auto"`` (a robot: the
+                 general theorem for its joint types, then its own numbers in
+                 prime fields; see ``strategy`` and each variant's ``proof``)
 ``formulation``  ``"world"`` (trig-free world frame), ``"dh"`` (symbolic DH
                  rows) or ``"robot"`` (a concrete robot, symbolic ``q``, ``qd``)
 ``backend``      polynomial backend (``"flint"`` / ``"sympy"``), ``null`` for ``exact``
@@ -34,6 +36,9 @@ JSON schema ``symne-verify/1`` (:meth:`VerifyReport.to_dict`)
 ``jobs``         worker processes used
 ``seconds``      wall time of the whole run
 ``certificates`` list of ``{variant, path}`` written for failing variants
+``strategy``     engine ``"auto"`` only: ``{theorem: {joints, passing, seconds,
+                 backend}, robot: {engine, passing, trials, seconds},
+                 contradictions, statement}``
 """
 
 from __future__ import annotations
@@ -69,6 +74,8 @@ class VariantResult:
     ne_matches_lagrange: bool
     equals_christoffel: bool | None
     false_pass_bound: float | None = None
+    # For a robot under engine "auto": "theorem", "robot (exact witness)" or "robot (random points)".
+    proof: str | None = None
 
     def to_dict(self) -> dict:
         out = {
@@ -82,6 +89,8 @@ class VariantResult:
         }
         if self.false_pass_bound is not None:
             out["false_pass_bound"] = self.false_pass_bound
+        if self.proof is not None:
+            out["proof"] = self.proof
         return out
 
 
@@ -105,6 +114,7 @@ class VerifyReport:
     robot: dict | None = None
     exact: dict | None = None
     certificates: list = field(default_factory=list)
+    strategy: dict | None = None  # engine "auto" on a robot: the theorem and the robot's own run
 
     @property
     def passing(self) -> list[str]:
@@ -143,6 +153,7 @@ class VerifyReport:
             "jobs": self.jobs,
             "seconds": round(self.seconds, 6),
             "certificates": self.certificates,
+            **({"strategy": self.strategy} if self.strategy is not None else {}),
         }
 
     def to_json(self) -> str:
@@ -185,11 +196,32 @@ class VerifyReport:
                 f"note: some parameters of {self.robot['name']} were rationalised ({within}) to make the "
                 "rotations exactly orthogonal"
             )
+        if self.strategy is not None:
+            s = self.strategy
+            proved = ", ".join(s["theorem"]["passing"]) or "none"
+            others = (
+                f"fails exactly except {', '.join(s['robot']['passing'])} "
+                "(random points: degenerate geometry)"
+                if s["robot"]["passing"]
+                else "fails exactly (a non-zero residue)"
+            )
+            notes.append(
+                f"proved: {proved} for every {compact_joints(self.joints)} chain (general theorem, "
+                f"{s['theorem']['seconds']:.2f} s); on {self.robot['name']}'s own numbers every other "
+                f"variant {others} ({s['robot']['seconds']:.2f} s)"
+            )
+            if s["contradictions"]:
+                notes.append(
+                    f"WARNING: the theorem and the robot disagree on {', '.join(s['contradictions'])}"
+                )
         if not self.consistent:
             notes.append("WARNING: a sanity check failed (M symmetric, C* qd = c or NE* = NE); see --json")
         return "\n".join(notes)
 
     def _engine_words(self) -> str:
+        if self.engine == "auto":
+            e = self.exact
+            return f"general theorem ({self.backend}) + {e['trials']} random point(s) on its own numbers"
         if self.engine == "symbolic":
             return f"exact polynomial identities ({self.backend})"
         e = self.exact
