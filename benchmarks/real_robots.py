@@ -29,6 +29,19 @@ import symne
 from symne.interop.example_robots import ARMS, arm_path
 from symne.interop.pinocchio import dynamics_errors, reduced_urdf_model
 
+# Runs symne and prints its own peak resident memory (VmHWM: this program only, not the parent
+# it was forked from, which wait4's ru_maxrss would count).
+_PEAK = (
+    "import sys, atexit\n"
+    "def peak():\n"
+    "    for line in open('/proc/self/status'):\n"
+    "        if line.startswith('VmHWM:'):\n"
+    "            sys.stderr.write('PEAK_KIB ' + line.split()[1] + '\\n')\n"
+    "atexit.register(peak)\n"
+    "from symne.cli import main\n"
+    "sys.exit(main(sys.argv[1:]))\n"
+)
+
 
 def _timed(argv, timeout=None):
     """(wall s, peak RSS MiB, exit code or "timeout", stdout) of ``symne ARGV`` in a fresh process."""
@@ -36,18 +49,19 @@ def _timed(argv, timeout=None):
 
     start = time.perf_counter()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "symne", *argv], stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True
+        [sys.executable, "-c", _PEAK, *argv], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
     killer = threading.Timer(timeout, proc.kill) if timeout else None
     if killer:
         killer.start()
-    out = proc.stdout.read()
-    _, status, usage = os.wait4(proc.pid, 0)
+    out, err = proc.communicate()
     if killer:
         killer.cancel()
     seconds = time.perf_counter() - start
-    code = os.waitstatus_to_exitcode(status)
-    return seconds, usage.ru_maxrss / 1024, ("timeout" if code == -9 else code), out
+    peaks = [line.split()[1] for line in err.splitlines() if line.startswith("PEAK_KIB ")]
+    peak = int(peaks[-1]) / 1024 if peaks else float("nan")
+    code = proc.returncode
+    return seconds, peak, ("timeout" if code == -9 else code), out
 
 
 def measure(arm, codegen_timeout):
@@ -69,9 +83,7 @@ def measure(arm, codegen_timeout):
         "joints": robot.joint_types,
         "merged_fixed": sum(1 for n in robot.notes if n.endswith("fixed joint")),
         "merged_locked": sum(1 for n in robot.notes if "locked at" in n),
-        "ignored_branches": sum(
-            len(n.split("joints ", 1)[1].split(", ")) for n in robot.notes if n.startswith("ignored")
-        ),
+        "ignored_branches": sum(1 for n in robot.notes if n.endswith("ignored (moving, on the fixed base)")),
         "pinocchio_max_rel_error": max(errors.values()),
         "pinocchio_errors": errors,
     }

@@ -287,6 +287,7 @@ def serial_chain(
                 body_of[child], frame_of[child] = chain_index[joint.name], _Frame()
             elif k == 0 and _moving(joint, locked):
                 ignored.append(joint.name)  # cannot move the chain: not modelled
+                notes.append(f"joint {joint.name!r} and all it carries: ignored (moving, on the fixed base)")
                 continue
             elif joint.type not in MOVING and joint.type != "fixed":
                 raise tree.fail(
