@@ -114,24 +114,30 @@ def test_mjcf_refusals_are_one_line(tmp_path):
     assert "\n" not in str(err.value)
 
 
-def test_a_urdf_converted_by_mujoco_matches_mujoco_and_the_urdf(tmp_path):
+# Arms of the URDF corpus that MuJoCo converts to MJCF as they are (the others have mimic joints, which
+# MuJoCo turns into equality constraints, or inertias its compiler rejects, or meshes it must open).
+CONVERTIBLE = ("ur3", "ur5", "ur10", "ur5_gripper", "kinova", "z1", "xarm7", "so100", "so101")
+
+
+@pytest.mark.parametrize("name", CONVERTIBLE)
+def test_urdf_arms_converted_by_mujoco_match_mujoco_and_the_urdf(tmp_path, name):
+    import re
+
     from symne.interop.example_robots import ARMS, arm_path, robots_dir
 
     if robots_dir() is None:
         pytest.skip("example-robot-data is not installed")
-    import re
-
-    arm = next(a for a in ARMS if a.name == "ur5")
-    text = arm_path(arm).read_text()
-    text = re.sub(r"<(visual|collision)>.*?</\1>", "", text, flags=re.S)  # no meshes needed
-    urdf = tmp_path / "ur5.urdf"
+    arm = next(a for a in ARMS if a.name == name)
+    text = re.sub(r"<(visual|collision)>.*?</\1>", "", arm_path(arm).read_text(), flags=re.S)  # no meshes
+    urdf = tmp_path / f"{name}.urdf"
     urdf.write_text(text)
-    mujoco.MjModel.from_xml_path(str(urdf))
-    xml = tmp_path / "ur5.xml"
+    xml = tmp_path / f"{name}.xml"
     mujoco.mj_saveLastXML(str(xml), mujoco.MjModel.from_xml_path(str(urdf)))
-    robot = symne.load_robot(xml)
-    assert robot.dof == 6
+    robot = symne.load_robot(xml, tip=arm.tip, base=arm.base)
     assert _check(xml, robot) < 1e-10
-    reference = symne.load_robot(arm_path(arm))
-    q = np.random.default_rng(2).uniform(-1, 1, 6)
-    assert np.allclose(symne.mass_matrix(robot, q), symne.mass_matrix(reference, q), atol=1e-6)
+    # MuJoCo writes the converted file with fewer digits than the URDF has: agreement to that print precision.
+    reference = symne.load_robot(arm_path(arm), **arm.options())
+    assert [j.name for j in robot.joints] == [j.name for j in reference.joints]
+    q = np.random.default_rng(2).uniform(-1, 1, robot.dof)
+    m_ref = symne.mass_matrix(reference, q)
+    assert np.max(np.abs(symne.mass_matrix(robot, q) - m_ref)) < 1e-5 * np.max(np.abs(m_ref))

@@ -221,3 +221,37 @@ def test_cli_commands_take_the_robot_options(name, tmp_path, capsys):
     assert "--gravity 0,0: expected three numbers" in capsys.readouterr().err
     assert main(["info", *options, "--lock", "nonsense"]) == 2
     assert "--lock nonsense: expected JOINT=VALUE" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+@needs_corpus
+@pytest.mark.parametrize("arm", ARMS, ids=[a.name for a in ARMS])
+def test_each_arm_verifies_with_the_bounded_strategy(arm):
+    from symne.verify import verify_variants
+
+    report = verify_variants(robot=symne.load_robot(arm_path(arm), **arm.options()))
+    assert report.passing == ["0001", "1110"] and report.consistent
+    assert not report.strategy["contradictions"]
+    assert {r.proof for r in report.variants} == {"theorem", "robot (exact witness)"}
+
+
+@pytest.mark.slow
+@needs_corpus
+@pytest.mark.parametrize("name", ["ur5", "so101", "b1_z1"])
+def test_codegen_from_the_cli_imports_and_matches_the_library(name, tmp_path):
+    from symne.cli import main
+    from symne.codegen.package import import_package
+
+    arm = next(a for a in ARMS if a.name == name)
+    argv = ["codegen", str(arm_path(arm)), "--target", "numpy", "--out", str(tmp_path / name), "-q"]
+    if arm.tip:
+        argv += ["--tip", arm.tip]
+    assert main(argv) == 0
+    robot = symne.load_robot(arm_path(arm), **arm.options())
+    generated = import_package(tmp_path / name, f"corpus_{name}").numpy_backend
+    rng = np.random.default_rng(4)
+    q, qd = rng.uniform(-1, 1, (2, robot.dof))
+    np.testing.assert_allclose(generated.mass_matrix(q), symne.mass_matrix(robot, q), atol=1e-12)
+    np.testing.assert_allclose(
+        generated.coriolis_transpose_qd(q, qd), symne.coriolis_transpose_qd(robot, q, qd), atol=1e-12
+    )
