@@ -39,7 +39,12 @@ def verify_robot(robot: Robot, *, variants, trials, seed, jobs, exhaustive, back
 
     started = time.perf_counter()
     general = verify_variants(
-        joints=robot.joint_types, engine="symbolic", backend=backend, variants=variants, jobs=jobs
+        joints=robot.joint_types,
+        engine="symbolic",
+        backend=backend,
+        variants=variants,
+        jobs=jobs,
+        exhaustive=False,  # verdicts only: a failed variant needs no further C*
     )
     own = verify_variants(
         robot=robot,
