@@ -718,6 +718,8 @@ def test_moving_side_branch_of_a_chain_link_is_merged_and_one_on_the_base_is_ign
         _link("side"),
         _joint("head", "revolute", "base", "head_link"),
         _link("head_link", tensor='ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="3"'),  # not validated
+        _joint("plate_joint", "fixed", "base", "plate"),
+        _link("plate", tensor='ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="3"'),  # fixed to the world
     )
     robot = load_robot(_write(tmp_path, text), tip="l2")
     assert robot.dof == 2 and robot.joints[0].link.mass == 2.0

@@ -255,3 +255,22 @@ def test_codegen_from_the_cli_imports_and_matches_the_library(name, tmp_path):
     np.testing.assert_allclose(
         generated.coriolis_transpose_qd(q, qd), symne.coriolis_transpose_qd(robot, q, qd), atol=1e-12
     )
+
+
+@pytest.mark.parametrize("command", ["info", "verify", "codegen", "simulate", "bench"])
+def test_every_robot_command_takes_the_shared_robot_options(command, capsys):
+    from symne.cli import main
+
+    assert main([command, "--help"]) == 0
+    text = capsys.readouterr().out
+    for option in ("--base LINK", "--tip LINK", "--gravity GX,GY,GZ", "--lock JOINT=VALUE"):
+        assert option in text, (command, option)
+
+
+def test_simulate_and_bench_pass_the_options_to_the_loader(capsys):
+    from symne.cli import main
+
+    # A TOML robot refuses a tip with the loader's own line: the options reach load_robot.
+    for argv in (["simulate", "lwr3", "--tip", "a3"], ["bench", "lwr3", "--tip", "a3"]):
+        assert main(argv) == 2
+        assert "lwr3: tip applies to URDF and MJCF files only" in capsys.readouterr().err
