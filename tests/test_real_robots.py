@@ -274,3 +274,23 @@ def test_simulate_and_bench_pass_the_options_to_the_loader(capsys):
     for argv in (["simulate", "lwr3", "--tip", "a3"], ["bench", "lwr3", "--tip", "a3"]):
         assert main(argv) == 2
         assert "lwr3: tip applies to URDF and MJCF files only" in capsys.readouterr().err
+
+
+def test_the_cli_stops_past_its_memory_bound_with_one_line():
+    import os
+    import subprocess
+    import sys
+
+    if not os.path.exists("/proc/self/statm"):
+        pytest.skip("the memory guard reads /proc")
+    env = dict(os.environ, SYMNE_MAX_MEMORY="0.03")  # below the interpreter's own start-up size
+    done = subprocess.run(
+        [sys.executable, "-m", "symne", "verify", "--dof", "9", "--no-progress"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert done.returncode == 3, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "past the memory bound of 0.03 GiB" in lines[0]

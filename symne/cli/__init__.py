@@ -45,4 +45,5 @@ _register()
 
 def main(argv=None):
     """Console entry point."""
-    return run_main(cli, argv if argv is not None else sys.argv[1:])
+    # The memory bound guards the symne process itself, not a caller's (argv given: called from Python).
+    return run_main(cli, argv if argv is not None else sys.argv[1:], guard=argv is None)

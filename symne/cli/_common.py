@@ -13,12 +13,19 @@ class UserError(click.ClickException):
     exit_code = 2
 
 
-def run_main(group: click.Group, argv) -> int:
-    """Run the click group; never let a user's mistake end in a traceback, nor memory grow unbounded."""
+def run_main(group: click.Group, argv, guard: bool = True) -> int:
+    """Run the click group; never let a user's mistake end in a traceback, nor memory grow unbounded.
+
+    ``guard=False`` (commands run inside another program, such as a test process whose own memory is
+    not the command's) skips the memory bound unless ``SYMNE_MAX_MEMORY`` is set.
+    """
+    import os
+
     from ..memory import MemoryGuard, MemoryLimitError
 
+    limit = -1 if guard or os.environ.get("SYMNE_MAX_MEMORY") else None
     try:
-        with MemoryGuard("symne " + " ".join(list(argv)[:1])):
+        with MemoryGuard("symne " + " ".join(list(argv)[:1]), limit=limit):
             rv = group.main(args=list(argv), prog_name="symne", standalone_mode=False)
     except MemoryLimitError as e:
         click.echo(f"Error: {e}", err=True)
