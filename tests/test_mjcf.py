@@ -141,3 +141,22 @@ def test_urdf_arms_converted_by_mujoco_match_mujoco_and_the_urdf(tmp_path, name)
     q = np.random.default_rng(2).uniform(-1, 1, robot.dof)
     m_ref = symne.mass_matrix(reference, q)
     assert np.max(np.abs(symne.mass_matrix(robot, q) - m_ref)) < 1e-5 * np.max(np.abs(m_ref))
+
+
+def test_mjcf_from_the_cli_and_the_install_hint(tmp_path, capsys, monkeypatch):
+    from symne.cli import main
+
+    path = tmp_path / "toy.xml"
+    path.write_text(ARM)
+    assert main(["info", str(path), "--tip", "l3", "--lock", "fa=0.01", "--json"]) == 0
+    import json
+
+    data = json.loads(capsys.readouterr().out)
+    assert data["dof"] == 4 and data["gravity"] == [0.3, -0.2, -9.7]
+    assert any("'fa' locked at 0.01" in note for note in data["notes"])
+    monkeypatch.setitem(__import__("sys").modules, "mujoco", None)  # as if not installed
+    assert main(["info", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert (
+        err == f"Error: {path}: reading MJCF needs MuJoCo: pip install 'symne[mjcf]' (or pip install mujoco)"
+    )
