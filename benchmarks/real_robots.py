@@ -59,7 +59,7 @@ def _timed(argv, timeout=None):
         killer.cancel()
     seconds = time.perf_counter() - start
     peaks = [line.split()[1] for line in err.splitlines() if line.startswith("PEAK_KIB ")]
-    peak = int(peaks[-1]) / 1024 if peaks else float("nan")
+    peak = round(int(peaks[-1]) / 1024) if peaks else None  # None: stopped before it could say
     code = proc.returncode
     return seconds, peak, ("timeout" if code == -9 else code), out
 
@@ -88,7 +88,7 @@ def measure(arm, codegen_timeout):
         "pinocchio_errors": errors,
     }
     seconds, peak, code, out = _timed(["verify", "--robot", *cli, "--json", "--no-progress"])
-    row["verify_seconds"], row["verify_peak_mib"] = round(seconds, 2), round(peak)
+    row["verify_seconds"], row["verify_peak_mib"] = round(seconds, 2), peak
     report = json.loads(out) if code == 0 else None
     row["verify_passing"] = report["passing"] if report else f"exit {code}"
     row["verify_proof"] = sorted({v.get("proof", "") for v in report["variants"]}) if report else None
@@ -97,7 +97,7 @@ def measure(arm, codegen_timeout):
         seconds, peak, code, _ = _timed(
             ["codegen", *cli, "--target", "numpy", "--out", str(out), "-q"], codegen_timeout
         )
-        row["codegen_seconds"], row["codegen_peak_mib"] = round(seconds, 1), round(peak)
+        row["codegen_seconds"], row["codegen_peak_mib"] = round(seconds, 1), peak
         row["codegen"] = (
             "ok"
             if code == 0
@@ -148,15 +148,18 @@ def main():
     parser.add_argument("--only", nargs="*", help="Arm names (default: all).")
     args = parser.parse_args()
     rows = []
+    out = Path(args.out)
     for arm in ARMS:
         if args.only and arm.name not in args.only:
             continue
         print(f"{arm.name} ...", file=sys.stderr, flush=True)
         rows.append(measure(arm, args.codegen_timeout))
+        out.with_suffix(".partial.json").write_text(json.dumps(rows, indent=2) + "\n")  # survives a crash
     system = f"{platform.system()}, Python {platform.python_version()}"
     machine = f"{platform.machine()}, {os.cpu_count()} cores, {system}"
-    result = {"machine": machine, "symne": symne.__version__, "rows": rows}
-    out = Path(args.out)
+    result = {"machine": machine, "symne": symne.__version__, "codegen_timeout_s": args.codegen_timeout}
+    result["rows"] = rows
+    out.with_suffix(".partial.json").unlink(missing_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")
     out.with_suffix(".md").write_text(f"Machine: {machine} (shared, noisy).\n\n" + table(rows))
     print(table(rows))
