@@ -6,6 +6,8 @@ import time
 
 import click
 
+from ._common import load_cli_robot, robot_options
+
 
 @click.command()
 @click.argument("robot")
@@ -36,7 +38,8 @@ import click
     help="Write the closed-form functions as raw expanded expressions (the paper's MATLAB setting).",
 )
 @click.option("-q", "--quiet", is_flag=True, help="No progress lines on stderr.")
-def codegen(robot, out_dir, targets, variant, no_cse, quiet):
+@robot_options
+def codegen(robot, out_dir, targets, variant, no_cse, quiet, **robot_choice):
     """Generate the dynamics of ROBOT (a built-in name or a robot file) as NumPy and C code.
 
     The output is a Python package: numpy_backend (NumPy only), a C99 header and
@@ -49,6 +52,9 @@ def codegen(robot, out_dir, targets, variant, no_cse, quiet):
     from ..codegen import generate_package
 
     start = time.perf_counter()
+    # With chain options the robot is loaded here; without, by name, so the package can name its source.
+    if any(v not in (None, ()) for v in robot_choice.values()):
+        robot = load_cli_robot(robot, **robot_choice)
 
     def progress(step, total, label):
         if not quiet:

@@ -9,8 +9,7 @@ from pathlib import Path
 import click
 
 from ..errors import pip_install
-from ..loaders import load_robot
-from ._common import UserError
+from ._common import ROBOT_OPTION_NAMES, UserError, load_cli_robot, robot_options
 
 BACKENDS = ("auto", "library", "c", "numpy")
 
@@ -156,6 +155,7 @@ def _check_plot_target(path: str) -> None:
 )
 @click.option("--plot", "plot_path", metavar="FILE.png", help="Draw errors and residuals to a PNG.")
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
+@robot_options
 def simulate(robot, plot_path, as_json, backend, **options):
     """Simulate ROBOT under passivity-based control, inject a fault and detect it.
 
@@ -167,7 +167,7 @@ def simulate(robot, plot_path, as_json, backend, **options):
     """
     from ..control.scenarios import Scenario, run_scenario
 
-    model = load_robot(robot)
+    model = load_cli_robot(robot, **{k: options.pop(k) for k in ROBOT_OPTION_NAMES})
     if plot_path is not None:
         _check_plot_target(plot_path)
     fields = dict(options)

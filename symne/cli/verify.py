@@ -7,9 +7,8 @@ from pathlib import Path
 
 import click
 
-from ..loaders import load_robot
 from ..verify.engines import BACKENDS, ENGINES, FORMULATIONS
-from ._common import UserError
+from ._common import UserError, load_cli_robot, robot_options
 
 
 def _check_certificate(path: str, as_json: bool) -> int:
@@ -48,9 +47,11 @@ def _check_certificate(path: str, as_json: bool) -> int:
 @click.option(
     "--engine",
     type=click.Choice(ENGINES),
-    default="symbolic",
+    default="auto",
     show_default=True,
-    help="Exact polynomial identities, or random points of prime fields (fast for large N).",
+    help="Exact polynomial identities (symbolic), or random points of prime fields (exact; fast for "
+    "large N). auto: symbolic for a general chain; for --robot the general theorem for its joint types "
+    "plus exact evaluation on its own numbers (seconds; symbolic on a robot can take GB).",
 )
 @click.option(
     "--formulation",
@@ -84,6 +85,7 @@ def _check_certificate(path: str, as_json: bool) -> int:
 )
 @click.option("--check-certificate", metavar="FILE", help="Re-check a certificate exactly and in floats.")
 @click.option("--no-progress", is_flag=True, help="No progress bar on stderr.")
+@robot_options
 def verify(
     dof,
     joints,
@@ -102,6 +104,7 @@ def verify(
     certificates_dir,
     check_certificate,
     no_progress,
+    **robot_choice,
 ):
     """Prove which of the 16 NE* variants give Mdot = C* + C*^T.
 
@@ -132,7 +135,9 @@ def verify(
     # Everything else (joint letters, dof against joints, robot against the
     # chain options, jobs, trials, variants) is checked by verify_variants,
     # whose one-line errors the CLI prints as they are.
-    model = load_robot(robot) if robot is not None else None
+    if robot is None and any(v not in (None, ()) for v in robot_choice.values()):
+        raise UserError("--base, --tip, --gravity and --lock: apply with --robot")
+    model = load_cli_robot(robot, **robot_choice) if robot is not None else None
 
     from ..verify import verify_variants
 
