@@ -36,7 +36,7 @@ ROBOT = symne.load_robot("planar2r")
         (lambda: symne.mass_matrix(ROBOT, [np.nan, 0.0]), "q: expected finite values"),
         (lambda: verify_variants(3, jobs=0), "jobs: expected a positive number"),
         (lambda: verify_variants(joints="RXR"), "joints: expected letters R"),
-        (lambda: verify_variants(3, engine="fast"), "engine: expected one of symbolic, exact"),
+        (lambda: verify_variants(3, engine="fast"), "engine: expected one of auto, symbolic, exact"),
         (lambda: symne.MomentumObserver(ROBOT, -1.0, 1e-3), "gain"),
         (lambda: symne.PassivityController(ROBOT, kp=-1.0, kd=1.0, lam=1.0), "kp"),
         (lambda: symne.ExternalForce(link=5, force=(1, 0, 0), start=0.1, end=0.2).check(ROBOT), "link"),
@@ -61,7 +61,7 @@ def test_an_output_folder_of_someone_elses_files_is_a_symne_error(tmp_path):
     "argv, words",
     [
         (["info", "no-such-robot"], "unknown robot 'no-such-robot'"),
-        (["verify", "--dof", "3", "--engine", "fast"], "'fast' is not one of 'symbolic', 'exact'"),
+        (["verify", "--dof", "3", "--engine", "fast"], "'fast' is not one of 'auto', 'symbolic', 'exact'"),
         (["verify", "--dof", "3", "--variants", "01"], "variant: expected four bits"),
         (["bench", "--dof", "9-3"], "runs backwards"),
         (["codegen", "planar2r", "--target", "rust"], "target: unknown target 'rust'"),
