@@ -4,9 +4,11 @@ Hypothesis runs derandomized (a fixed seed derived from each test) with few
 examples, so CI is reproducible and the default suite stays fast;
 ``HYPOTHESIS_PROFILE=thorough`` runs many more examples, still derandomized.
 
-The robot builders are plain functions of a NumPy generator, so the Pinocchio
+The seeded builders (``random_robot``) are plain functions of a NumPy generator, so the Pinocchio
 tests and the identity tests share them (``from conftest import ...``) and a
-failing example is rebuilt from its seed alone.
+failing example is rebuilt from its seed alone.  The hypothesis strategies
+(``robots``, ``spatial_robots``) draw every number of the robot instead, so a
+failure shrinks to a short chain of simple links.
 """
 
 from __future__ import annotations
@@ -161,17 +163,120 @@ def rel_err(a, b) -> float:
     return float(np.max(np.abs(a - b), initial=0.0)) / scale
 
 
-# Seeds and sizes as hypothesis strategies: the example is the seed, so a
-# failure reproduces with ``random_robot(np.random.default_rng(seed), dof)``.
+# --- hypothesis strategies that draw the robot itself ----------------------------------
+#
+# Every number of the robot is drawn by hypothesis, so a failing example
+# shrinks to a short chain of simple links.  The bounds keep the geometry
+# generic even at their ends (where shrinking goes): link lengths, twists,
+# centres of mass and the gaps between principal moments stay away from zero,
+# since a zero there can hide a variant bit (an isotropic inertia makes
+# w x (I w) vanish, a centre of mass on the joint point the LAR term).
+
 seeds = st.integers(min_value=0, max_value=2**32 - 1)
+_PI = float(np.pi)
+_angles = st.floats(-_PI, _PI)
 
 
-def spatial_robots(min_dof: int = 2, max_dof: int = 7, **options):
-    """Strategy: ``(robot, rng)`` for a random spatial robot and a generator for its states."""
+def _away_from_zero(low: float, high: float):
+    """Numbers with ``low <= |x| <= high``, either sign."""
+    return st.builds(lambda sign, x: sign * x, st.sampled_from([1.0, -1.0]), st.floats(low, high))
 
-    def build(args):
-        dof, seed = args
-        rng = np.random.default_rng(seed)
-        return random_robot(rng, dof, **options), rng
 
-    return st.tuples(st.integers(min_dof, max_dof), seeds).map(build)
+def _unit_vectors(min_polar: float = 0.3):
+    """Unit vectors from spherical angles, polar angle in ``[min_polar, pi - min_polar]``."""
+
+    def unit(polar, azimuth):
+        return (
+            float(np.sin(polar) * np.cos(azimuth)),
+            float(np.sin(polar) * np.sin(azimuth)),
+            float(np.cos(polar)),
+        )
+
+    return st.builds(unit, st.floats(min_polar, _PI - min_polar), _angles)
+
+
+@st.composite
+def inertias(draw, mass: float) -> Inertia:
+    """A physical inertia about the centre of mass: PSD with the triangle inequality by construction.
+
+    Principal moments ``b + c, a + c, a + b`` of positive second moments
+    ``a < b < c`` (distinct, so no two principal moments are equal), turned by
+    a random rotation so the products of inertia are non-zero.
+    """
+    a = mass * draw(st.floats(0.002, 0.02))
+    b = a + mass * draw(st.floats(0.004, 0.02))
+    c = b + mass * draw(st.floats(0.004, 0.02))
+    rot = rpy_matrix([draw(_angles) for _ in range(3)])
+    return Inertia.from_matrix(rot @ np.diag([b + c, a + c, a + b]) @ rot.T)
+
+
+@st.composite
+def links(draw, name: str) -> Link:
+    mass = draw(st.floats(0.5, 5.0))
+    return Link(
+        name=name,
+        mass=mass,
+        com=tuple(draw(_away_from_zero(0.02, 0.15)) for _ in range(3)),
+        inertia=draw(inertias(mass)),
+        inertia_rpy=tuple(draw(_angles) for _ in range(3)),
+    )
+
+
+def placements(kind: str):
+    """A generic placement of the given kind ("dh", "mdh" or "origin")."""
+    if kind == "origin":
+        return st.builds(
+            Origin,
+            xyz=st.tuples(*[_away_from_zero(0.05, 0.3)] * 3),
+            rpy=st.tuples(_angles, _angles, _angles),
+            axis=_unit_vectors(),
+        )
+    return st.builds(
+        DH,
+        alpha=_away_from_zero(0.3, _PI - 0.3),
+        a=_away_from_zero(0.05, 0.3),
+        d=_away_from_zero(0.05, 0.3),
+        theta=_angles,
+        modified=st.just(kind == "mdh"),
+    )
+
+
+@st.composite
+def robots(draw, min_dof=2, max_dof=7, placements_from=PLACEMENTS, prismatic=True, rotors=True):
+    """Strategy: a random spatial serial robot, every number drawn (see :func:`random_robot`).
+
+    At least ``min(2, dof)`` joints stay revolute, so M depends on q and the
+    Coriolis terms are not zero.
+    """
+    dof = draw(st.integers(min_dof, max_dof))
+    types = [
+        draw(st.sampled_from(("revolute", "prismatic") if prismatic else ("revolute",))) for _ in range(dof)
+    ]
+    while types.count("revolute") < min(2, dof):
+        types[types.index("prismatic")] = "revolute"
+    joints, previous = [], None
+    for i in range(dof):
+        kind = draw(st.sampled_from(placements_from))
+        if kind == "dh" and previous == "mdh":  # coaxial joints otherwise (see random_robot)
+            kind = "mdh"
+        previous = kind
+        joints.append(
+            Joint(
+                name=f"j{i + 1}",
+                type=types[i],
+                placement=draw(placements(kind)),
+                link=draw(links(f"link{i + 1}")),
+                rotor_inertia=draw(st.floats(1e-5, 2e-4)) if rotors else 0.0,
+                gear_ratio=draw(_away_from_zero(20.0, 160.0)) if rotors else 1.0,
+            )
+        )
+    gravity = tuple(9.81 * x for x in draw(_unit_vectors(0.0)))
+    return Robot(f"drawn{dof}", joints, gravity=gravity)
+
+
+def spatial_robots(min_dof: int = 2, max_dof: int = 7, placements=PLACEMENTS, **options):
+    """Strategy: ``(robot, rng)``, a drawn spatial robot and a seeded generator for its states."""
+    return st.tuples(
+        robots(min_dof, max_dof, placements_from=placements, **options),
+        seeds.map(np.random.default_rng),
+    )
