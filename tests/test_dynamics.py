@@ -1,9 +1,13 @@
 """The core identities of NE* on random spatial robots, and the same recursion on other scalar types.
 
-Every quantity is checked against an independent route to it: ``C* qd``
-against the standard NE, ``Mdot`` (dual numbers) against finite differences
-and against SymPy's derivative, the O(N) ``C^T qd`` against the paper's N
-sweeps, batches against single states.  Planar robots make every variant look
+Most identities here run ``ne_star_sweep`` on both sides (``C* qd`` against
+the standard NE, ``rnea = M qdd + c + g``, the skew-consistency of ``C*``
+against the dual-number ``Mdot``), so they prove the identities between
+symne's routes, not that the recursion is right: a wrong moment equation or a
+dropped rotor term moves both sides together.  The oracles that share no code
+with symne are in tests/test_lagrangian.py (the Lagrangian), test_pinocchio.py
+and test_toolbox.py.  Other independent routes here: ``Mdot`` against finite
+differences and SymPy's derivative, batches against single states.  Planar robots make every variant look
 skew-consistent, so the variant tests use spatial geometry and the planar case
 is tested as the degenerate case it is.
 """
@@ -44,6 +48,7 @@ def _base_acceleration(robot):
 
 @given(spatial_robots())
 def test_ne_star_with_qd_a_equal_qd_is_the_standard_ne(case):
+    """NE*(qd, qd) = NE: both sides are ne_star_sweep (the oracle is tests/test_lagrangian.py)."""
     robot, rng = case
     s = random_state(rng, robot)
     reference = symne.rnea(robot, s["q"], s["qd"], s["qdd"])
@@ -55,6 +60,7 @@ def test_ne_star_with_qd_a_equal_qd_is_the_standard_ne(case):
 
 @given(spatial_robots())
 def test_inverse_dynamics_is_m_qdd_plus_c_plus_g(case):
+    """rnea = M qdd + c + g: every term is ne_star_sweep, so this checks the routes agree, not the physics."""
     robot, rng = case
     s = random_state(rng, robot)
     q, qd, qdd = s["q"], s["qd"], s["qdd"]
@@ -69,6 +75,7 @@ def test_inverse_dynamics_is_m_qdd_plus_c_plus_g(case):
 
 @given(spatial_robots())
 def test_coriolis_matrix_times_qd_is_c_for_every_variant(case):
+    """C* qd = c: columns of C* and c both come from ne_star_sweep."""
     robot, rng = case
     s = random_state(rng, robot)
     c = symne.coriolis_vector(robot, s["q"], s["qd"])
@@ -80,6 +87,7 @@ def test_coriolis_matrix_times_qd_is_c_for_every_variant(case):
 
 @given(spatial_robots())
 def test_passivity_torque_is_m_qdd_r_plus_c_star_qd_r_plus_g(case):
+    """The passivity torque against M, C* and g: ne_star_sweep on both sides."""
     robot, rng = case
     s = random_state(rng, robot)
     q, qd, qd_r, qdd_r = s["q"], s["qd"], s["qd_a"], s["qdd"]
@@ -151,6 +159,8 @@ def test_mass_matrix_derivative_matches_central_differences(case):
 
 @given(spatial_robots())
 def test_mdot_is_c_star_plus_transpose_for_0001_and_1110(case):
+    """Mdot = C* + C*^T: the dual-number Mdot and C* are both ne_star_sweep (the Lagrangian's Mdot in
+    tests/test_lagrangian.py is the independent side)."""
     # Prismatic joints, general origins and rotors included.
     robot, rng = case
     s = random_state(rng, robot)
@@ -193,6 +203,7 @@ def test_planar_robots_make_every_variant_pass(dof, seed):
 
 @given(spatial_robots())
 def test_coriolis_transpose_qd_methods_agree_with_the_matrices(case):
+    """The O(N) and the paper's C^T qd against C*^T qd: three routes, all through ne_star_sweep."""
     robot, rng = case
     s = random_state(rng, robot)
     q, qd = s["q"], s["qd"]

@@ -7,10 +7,17 @@ factorization, so only factorization-independent quantities are compared:
 M, g, c, ``C^T qd`` (any skew-consistent C gives ``Mdot qd - c``), ``p = M qd``,
 ``Mdot``, ``C* qd = c`` and the inverse dynamics, never C* entry by entry.
 
-Robots: random spatial ones built in Python (standard and modified DH,
+Robots: random spatial ones drawn by hypothesis (standard and modified DH,
 general origins, prismatic joints, rotor inertias, tilted gravity), the
 built-ins, and a URDF file with fixed joints, offsets and rotated inertial
 frames loaded by each library's own parser.
+
+The reference models share no code with symne: ``reference_models.pinocchio_reference``
+assembles them in the test from ``pin.SE3`` and ``pin.Inertia`` objects, one
+per raw DH row or origin (the built-ins from their TOML file read by
+``tomllib``), and the URDF through Pinocchio's own parser.  symne's
+``to_pinocchio`` (which reads symne's own placement frames) is the user's
+converter and is checked against those references, never used as one.
 """
 
 from __future__ import annotations
@@ -20,9 +27,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import random_state, rel_err, spatial_robots
-from hypothesis import given
+from hypothesis import given, settings
+from reference_models import pinocchio_reference, raw_from_robot, raw_from_toml
 
 import symne
+import symne.robots
 from symne.kinematics_fk import link_poses
 
 pin = pytest.importorskip("pinocchio")
@@ -32,6 +41,12 @@ from symne.interop.pinocchio import pinocchio_configuration, to_pinocchio  # noq
 TOL = 1e-10
 URDF = Path(__file__).parent / "data" / "arm_fixed_offsets.urdf"
 BUILT_INS = ["lwr3", "puma560", "stanford"]
+ROBOT_FILES = Path(symne.robots.__file__).parent
+
+
+def reference(robot):
+    """The independent Pinocchio model of a symne robot, from its raw fields."""
+    return pinocchio_reference(raw_from_robot(robot))
 
 
 def pinocchio_terms(model, data, q, qd, qdd, order=None):
@@ -141,23 +156,50 @@ def assert_agree(robot, model, state, order=None):
 @given(spatial_robots(max_dof=7))
 def test_random_spatial_robots_agree_with_pinocchio(case):
     robot, rng = case
-    assert_agree(robot, to_pinocchio(robot), random_state(rng, robot, batch=(3,)))
+    assert_agree(robot, reference(robot), random_state(rng, robot, batch=(3,)))
+
+
+@pytest.mark.slow
+@settings(max_examples=150)
+@given(spatial_robots(max_dof=7))
+def test_many_random_spatial_robots_agree_with_pinocchio(case):
+    robot, rng = case
+    assert_agree(robot, reference(robot), random_state(rng, robot))
 
 
 @given(spatial_robots(min_dof=3, max_dof=5))
-def test_link_frames_of_the_pinocchio_model_are_symne_link_frames(case):
+def test_symne_link_frames_are_the_reference_models_frames(case):
     # The dynamics would not notice a wrong frame that carries its inertia
     # along; the frame poses do.
     robot, rng = case
-    model = to_pinocchio(robot)
+    model = reference(robot)
     data = model.createData()
     q = random_state(rng, robot)["q"]
     pin.framesForwardKinematics(model, data, q)
     poses = link_poses(robot, q)
-    for k, joint in enumerate(robot.joints):
-        frame = data.oMf[model.getFrameId(joint.link.name)]
+    for k in range(robot.dof):
+        frame = data.oMf[model.getFrameId(f"link{k + 1}")]
         assert np.allclose(frame.rotation, poses.rotations[k], rtol=0, atol=1e-12)
         assert np.allclose(frame.translation, poses.origins[k], rtol=0, atol=1e-12)
+
+
+@given(spatial_robots(max_dof=6))
+def test_to_pinocchio_builds_the_reference_model(case):
+    # symne's converter (for users) against the model assembled in the test:
+    # the same dynamics and the same link frames.
+    robot, rng = case
+    ours, ref = to_pinocchio(robot), reference(robot)
+    s = random_state(rng, robot)
+    a = pinocchio_terms(ours, ours.createData(), s["q"], s["qd"], s["qdd"])
+    b = pinocchio_terms(ref, ref.createData(), s["q"], s["qd"], s["qdd"])
+    for key in ("M", "g", "c", "C^T qd", "Mdot", "tau"):
+        assert rel_err(a[key], b[key]) < TOL, key
+    da, db = ours.createData(), ref.createData()
+    pin.framesForwardKinematics(ours, da, s["q"])
+    pin.framesForwardKinematics(ref, db, s["q"])
+    for k, joint in enumerate(robot.joints):
+        fa, fb = da.oMf[ours.getFrameId(joint.link.name)], db.oMf[ref.getFrameId(f"link{k + 1}")]
+        assert np.allclose(fa.homogeneous, fb.homogeneous, rtol=0, atol=1e-12)
 
 
 def test_model_carries_rotors_gravity_and_one_dof_joints():
@@ -186,9 +228,23 @@ def test_pinocchio_configuration_checks_the_length():
 
 @pytest.mark.parametrize("name", BUILT_INS)
 def test_built_in_robots_agree_with_pinocchio(name):
+    # The reference reads the robot file with tomllib, not with symne's loader.
     robot = symne.load_robot(name)
+    model = pinocchio_reference(raw_from_toml(ROBOT_FILES / f"{name}.toml"))
     rng = np.random.default_rng(sum(map(ord, name)))
-    assert_agree(robot, to_pinocchio(robot), random_state(rng, robot, batch=(4,)))
+    assert_agree(robot, model, random_state(rng, robot, batch=(4,)))
+
+
+@pytest.mark.parametrize("name", BUILT_INS)
+def test_to_pinocchio_of_a_built_in_is_the_reference_model(name):
+    robot = symne.load_robot(name)
+    ours = to_pinocchio(robot)
+    ref = pinocchio_reference(raw_from_toml(ROBOT_FILES / f"{name}.toml"))
+    s = random_state(np.random.default_rng(len(name)), robot)
+    a = pinocchio_terms(ours, ours.createData(), s["q"], s["qd"], s["qdd"])
+    b = pinocchio_terms(ref, ref.createData(), s["q"], s["qd"], s["qdd"])
+    for key in ("M", "g", "c", "C^T qd", "tau"):
+        assert rel_err(a[key], b[key]) < TOL, key
 
 
 def test_built_ins_cover_rotors_and_a_prismatic_joint():
