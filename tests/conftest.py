@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
@@ -34,6 +35,33 @@ settings.register_profile("thorough", parent=settings.get_profile("ci"), max_exa
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 PLACEMENTS = ("dh", "mdh", "origin")
+
+# --- no silent skips in CI ----------------------------------------------------------
+#
+# A test skips when what it needs is missing (a C compiler, Pinocchio, the
+# Robotics Toolbox, setpriv to drop root's privileges).  CI has all of them,
+# so .ci/run sets SYMNE_STRICT_SKIPS=1 and any skip there, of a test or of a
+# whole module (a failed importorskip), is reported as a failure instead.
+STRICT_SKIPS = os.environ.get("SYMNE_STRICT_SKIPS") == "1"
+
+
+def _fail_a_skip(report):
+    if STRICT_SKIPS and report.skipped and not hasattr(report, "wasxfail"):
+        reason = report.longrepr[2] if isinstance(report.longrepr, tuple) else str(report.longrepr)
+        report.outcome = "failed"
+        report.longrepr = f"SYMNE_STRICT_SKIPS=1 turns this skip into a failure: {reason}"
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    _fail_a_skip(outcome.get_result())
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_make_collect_report(collector):
+    outcome = yield
+    _fail_a_skip(outcome.get_result())
 
 
 def random_inertia(rng: np.random.Generator, mass: float) -> Inertia:

@@ -243,14 +243,38 @@ def test_unwritable_output_folder_is_one_line_and_nothing_is_written(capsys, tmp
 
 def test_read_only_output_folder(capsys, tmp_path):
     if os.geteuid() == 0:
-        pytest.skip("root writes into read-only folders; covered by the not-a-directory case")
-    tmp_path.chmod(0o500)
-    try:
-        code, err = _run_cli(capsys, "planar2r", "--out", str(tmp_path / "pkg"))
-    finally:
-        tmp_path.chmod(0o700)
+        code, err, left = _codegen_as_nobody_into_a_read_only_folder()
+    else:
+        tmp_path.chmod(0o500)
+        try:
+            code, err = _run_cli(capsys, "planar2r", "--out", str(tmp_path / "pkg"))
+        finally:
+            tmp_path.chmod(0o700)
+        left = list(tmp_path.iterdir())
     assert code == 2 and len(err) == 1 and "not writable" in err[0], err
-    assert list(tmp_path.iterdir()) == []
+    assert left == []
+
+
+def _codegen_as_nobody_into_a_read_only_folder():
+    """Root writes into read-only folders, so drop to ``nobody`` (setpriv) for the CLI run."""
+    setpriv = shutil.which("setpriv")
+    if setpriv is None:
+        pytest.skip("running as root and setpriv (util-linux) is missing: cannot drop privileges")
+    import pwd
+    import tempfile
+
+    nobody = pwd.getpwnam("nobody")
+    folder = Path(tempfile.mkdtemp(prefix="symne-read-only-"))
+    try:
+        os.chown(folder, nobody.pw_uid, nobody.pw_gid)
+        folder.chmod(0o500)
+        cmd = [setpriv, f"--reuid={nobody.pw_uid}", f"--regid={nobody.pw_gid}", "--clear-groups"]
+        cmd += [sys.executable, str(ROOT / "cli.py"), "codegen", "planar2r", "--out", str(folder / "pkg")]
+        env = {**os.environ, "HOME": str(folder), "PYTHONDONTWRITEBYTECODE": "1"}
+        result = subprocess.run(cmd, capture_output=True, text=True, cwd=folder, env=env)
+        return result.returncode, result.stderr.strip().splitlines(), list(folder.iterdir())
+    finally:
+        shutil.rmtree(folder)
 
 
 def test_refuses_to_replace_a_folder_it_did_not_generate(capsys, tmp_path):
