@@ -1,11 +1,11 @@
 """symne codegen: golden files, byte-stable output, printers, operation counts, the CLI's errors,
 atomic writes, the staleness check, and the NumPy module standing alone.
 
-Golden files live in ``tests/golden/generated/planar2r`` (a ``generated`` folder,
-so linters skip them like the committed ``generated/``).  After an intended
-change to the output, regenerate them with
-``SYMNE_UPDATE_GOLDEN=1 python -m pytest tests/test_codegen.py -k golden``
-and review the diff.
+Golden files live in ``tests/golden/generated/<robot>`` (a ``generated`` folder,
+so linters skip them like the committed ``generated/``): planar2r, the
+degenerate planar case, and spatial3, a spatial chain.  No test writes them:
+after an intended change to the output, regenerate them with
+``python -m tests.golden.regenerate`` and review the diff.
 """
 
 from __future__ import annotations
@@ -21,7 +21,10 @@ import numpy as np
 import pytest
 import symengine as se
 import sympy
-from conftest import random_robot, rel_err
+from conftest import random_robot, random_state, rel_err
+from golden.regenerate import GOLDENS
+from golden.regenerate import render as render_golden
+from reference_models import lagrangian_terms, raw_from_toml
 
 import symne
 from symne.cli import main
@@ -37,7 +40,8 @@ from symne.codegen.terms import SymbolicDynamics
 from symne.loaders import dump_robot
 
 ROOT = Path(__file__).resolve().parent.parent
-GOLDEN = ROOT / "tests" / "golden" / "generated" / "planar2r"
+GOLDEN_ROOT = ROOT / "tests" / "golden" / "generated"
+GOLDEN = GOLDEN_ROOT / "planar2r"
 
 
 def tree(path: Path) -> dict[str, bytes]:
@@ -52,14 +56,58 @@ def tree(path: Path) -> dict[str, bytes]:
 # --- golden files and byte stability ------------------------------------------------
 
 
-def test_golden_package_for_planar2r():
-    files = render_files("planar2r")
-    if os.environ.get("SYMNE_UPDATE_GOLDEN"):
-        write_package(files, GOLDEN)
-    expected = tree(GOLDEN)
+@pytest.mark.parametrize("golden", sorted(GOLDENS))
+def test_golden_packages(golden):
+    files = render_golden(golden)
+    expected = tree(GOLDEN_ROOT / golden)
     assert sorted(expected) == sorted(files)
     for name, text in files.items():
-        assert text.encode() == expected[name], f"{name} differs from the golden file (see module docstring)"
+        assert text.encode() == expected[name], f"{name} differs: python -m tests.golden.regenerate, review"
+
+
+def test_golden_spatial_code_agrees_with_symne_and_the_lagrangian():
+    """The golden NumPy code of a spatial chain, run: against the library and the independent Lagrangian."""
+    import importlib.util
+
+    robot_file = ROOT / "tests" / "golden" / "spatial3.toml"
+    robot, raw = symne.load_robot(str(robot_file)), raw_from_toml(robot_file)
+    assert robot.joint_types == "RRP" and np.linalg.norm(np.cross(robot.gravity, [0, 0, 1])) > 1
+    spec = importlib.util.spec_from_file_location(
+        "spatial3_numpy", GOLDEN_ROOT / "spatial3" / "numpy_backend.py"
+    )
+    code = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(code)
+    rng = np.random.default_rng(3)
+    states = random_state(rng, robot, batch=(4,))
+    q, qd, qd_r, qdd = states["q"], states["qd"], states["qd_a"], states["qdd"]
+    library = {
+        "mass_matrix": symne.mass_matrix(robot, q),
+        "gravity_torques": symne.gravity_torques(robot, q),
+        "coriolis_vector": symne.coriolis_vector(robot, q, qd),
+        "coriolis_transpose_qd": symne.coriolis_transpose_qd(robot, q, qd),
+        "momentum": symne.momentum(robot, q, qd),
+        "inverse_dynamics": symne.rnea(robot, q, qd, qdd),
+        "passivity_torque": symne.passivity_torque(robot, q, qd, qd_r, qdd),
+    }
+    generated = {
+        "mass_matrix": code.mass_matrix(q),
+        "gravity_torques": code.gravity_torques(q),
+        "coriolis_vector": code.coriolis_vector(q, qd),
+        "coriolis_transpose_qd": code.coriolis_transpose_qd(q, qd),
+        "momentum": code.momentum(q, qd),
+        "inverse_dynamics": code.inverse_dynamics(q, qd, qdd),
+        "passivity_torque": code.passivity_torque(q, qd, qd_r, qdd),
+    }
+    for name, value in generated.items():
+        assert rel_err(value, library[name]) < 1e-12, name
+    for k in range(4):
+        oracle = lagrangian_terms(raw, q[k], qd[k])
+        assert rel_err(generated["mass_matrix"][k], oracle["M"]) < 1e-10
+        assert rel_err(generated["gravity_torques"][k], oracle["g"]) < 1e-10
+        assert rel_err(generated["coriolis_vector"][k], oracle["c"]) < 1e-10
+        assert rel_err(generated["coriolis_transpose_qd"][k], oracle["C^T qd"]) < 1e-10
+        tau = oracle["M"] @ qdd[k] + oracle["c"] + oracle["g"]
+        assert rel_err(generated["inverse_dynamics"][k], tau) < 1e-10
 
 
 def test_every_generated_file_opens_with_the_generated_line():
