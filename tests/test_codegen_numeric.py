@@ -374,3 +374,33 @@ def test_c_observer_step_in_a_c_program_matches_the_python_observer(tmp_path):
     assert values["run"] == [samples]
     np.testing.assert_array_equal(np.reshape(values["batch"], (samples, 7)), got)
     assert values["refused"] == [-1] and values["samples"] == [samples]
+
+
+@pytest.mark.parametrize("backend", ["numpy_backend", "c_backend"])
+def test_generated_code_agrees_with_the_lagrangian(backend, puma560, tmp_path):
+    """Generated fresh (not the committed files), against an oracle sharing no code with symne.
+
+    puma560 (its TOML read by ``tomllib``) and the spatial chain of tests/golden/spatial3.toml (standard
+    and modified DH, a general origin, a prismatic joint, tilted gravity).
+    """
+    from reference_models import lagrangian_terms, raw_from_toml
+
+    spatial_file = ROOT / "tests" / "golden" / "spatial3.toml"
+    targets = "numpy" if backend == "numpy_backend" else "numpy,c"
+    out = generate_package(str(spatial_file), tmp_path / "spatial3", targets=targets)
+    spatial = import_package(out, "_s3")
+    cases = [
+        (getattr(puma560[0], backend), raw_from_toml(ROOT / "symne" / "robots" / "puma560.toml"), puma560[1]),
+        (getattr(spatial, backend), raw_from_toml(spatial_file), symne.load_robot(str(spatial_file))),
+    ]
+    rng = np.random.default_rng(77)
+    for code, raw, robot in cases:
+        for _ in range(3):
+            s = random_state(rng, robot)
+            oracle = lagrangian_terms(raw, s["q"], s["qd"])
+            assert rel_err(code.mass_matrix(s["q"]), oracle["M"]) < 1e-10
+            assert rel_err(code.gravity_torques(s["q"]), oracle["g"]) < 1e-10
+            assert rel_err(code.coriolis_vector(s["q"], s["qd"]), oracle["c"]) < 1e-10
+            assert rel_err(code.coriolis_transpose_qd(s["q"], s["qd"]), oracle["C^T qd"]) < 1e-10
+            tau = oracle["M"] @ s["qdd"] + oracle["c"] + oracle["g"]
+            assert rel_err(code.inverse_dynamics(s["q"], s["qd"], s["qdd"]), tau) < 1e-10
