@@ -11,11 +11,11 @@ source of::
 
 Each number of each figure must appear verbatim in one of the named files
 (several: ``<!-- figures: a.txt, b.json -->``), and each file must name the
-machine it ran on.  Two markers name no file, and say why:
-``<!-- figures: not measured: ... -->`` (targets, inputs, the paper's own
-numbers) and ``<!-- figures: untraced: ... -->`` (known gaps, listed in
-docs/testing.md until a committed run backs them).  Numbers in code spans
-and code blocks, and limits written ``< 2 s``/``>= 200 000``, are not figures.
+machine it ran on.  ``<!-- figures: not measured: why -->`` names no file,
+for numbers that are not measurements (tolerances, inputs, the paper's own
+numbers).  Numbers in code spans and code blocks, and limits written
+``< 2 s``/``>= 200 000``, are not figures.  Figures not traced yet are
+listed in tests/figures_untraced.txt (tests/test_figures.py).
 
 ``python -m tests.figures`` lists every figure with no marker or with a
 number its source lacks.
@@ -95,8 +95,8 @@ def in_source(number: str, text: str) -> bool:
 
 
 def sources(marker: str) -> list[str] | None:
-    """The files a marker names, or None for "not measured" and "untraced" markers."""
-    if marker.startswith(("not measured:", "untraced:")):
+    """The files a marker names, or None for a "not measured" marker."""
+    if marker.startswith("not measured:"):
         return None
     return [s.strip() for s in marker.split(",") if s.strip()]
 
@@ -128,11 +128,8 @@ def problems() -> list[str]:
     return out
 
 
-def untraced() -> list[Figure]:
-    return [f for p in documents() for f in figures(p) if f.marker and f.marker.startswith("untraced:")]
-
-
 if __name__ == "__main__":
-    for line in problems():
+    found = problems()
+    for line in found:
         print(line)
-    print(f"{len(untraced())} figures marked untraced")
+    print(f"{len(found)} figures not traced (tests/figures_untraced.txt lists the known ones)")
