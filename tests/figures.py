@@ -35,8 +35,8 @@ _UNIT = r"(?:ns|us|µs|ms|s|MiB|GiB|KiB|samples/s|k samples/s|x)"
 # A figure: a number (or a range) with a unit, or an error like 1e-15;
 # not a limit (after <, >, =) and not part of a word or a longer number.
 FIGURE = re.compile(
-    rf"(?<![<>=\w.+-])(?<!< )(?<!> )(?<!<= )(?<!>= )(?:{_NUM}(?:\s?-\s?{_NUM})?\s?{_UNIT}(?![\w/])"
-    rf"|\d(?:\.\d+)?e-\d+)"
+    r"(?<![<>=\w.+-])(?<!\d )(?<!\d,)(?<!< )(?<!> )(?<!<= )(?<!>= )"
+    rf"(?:{_NUM}(?:\s?-\s?{_NUM})?\s?{_UNIT}(?![\w/])|\d(?:\.\d+)?e-\d+)"
 )
 MARKER = re.compile(r"^\s*<!--\s*figures:\s*(.*?)\s*-->\s*$")
 MACHINE = re.compile(r"x86_64|aarch64|arm64|\bcores?\b|\bCPU\b", re.I)
