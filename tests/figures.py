@@ -18,7 +18,9 @@ numbers).  Numbers in code spans and code blocks, and limits written
 listed in tests/figures_untraced.txt (tests/test_figures.py).
 
 ``python -m tests.figures`` lists every figure with no marker or with a
-number its source lacks.
+number its source lacks; ``python -m tests.figures --ledger`` prints them in
+the ledger's format (after a merge moved lines: review the diff, the list
+should only lose lines).
 """
 
 from __future__ import annotations
@@ -128,7 +130,25 @@ def problems() -> list[str]:
     return out
 
 
+LEDGER_HEADER = (
+    "# Figures in README.md and docs/ with no committed source yet (tests/test_figures.py): doc<TAB>figure.\n"
+    '# This list may only shrink: trace a figure (docs/testing.md, "Figures") and delete its line.'
+)
+
+
+def _ledger_line(problem: str) -> str:
+    doc, rest = problem.split(":", 1)[0], problem.split(": ", 1)[1]
+    return f"{doc}\t{rest.split(chr(39))[1]}"
+
+
 if __name__ == "__main__":
+    import sys
+
+    if "--ledger" in sys.argv:
+        print(LEDGER_HEADER)
+        for line in problems():
+            print(_ledger_line(line))
+        raise SystemExit(0)
     found = problems()
     for line in found:
         print(line)

@@ -53,7 +53,8 @@ def test_table_and_summary(capsys):
     rows = {line.split()[0]: line.split() for line in lines[2:18]}
     assert len(rows) == 16 and rows["0001"][1] == "yes" and rows["0000"][1] == "no"
     assert rows["0000"][2:4] == ["(1,", "1)"]
-    assert "0001, 1110 (2 of 16 variants)" in lines[18] and "N = 3" in lines[18]
+    summary = next(line for line in lines if line.startswith("skew-consistent (Mdot = C* + C*^T): "))
+    assert "0001, 1110 (2 of 16 variants)" in summary and "N = 3" in summary
 
 
 def test_json_schema(capsys):
@@ -118,17 +119,17 @@ def test_certificates_written_and_checked(capsys, tmp_path):
 @pytest.mark.parametrize(
     "args, words",
     [
-        (["--dof", "0"], "--dof 0"),
-        (["--dof", "seven"], "--dof seven"),
-        (["--joints", "RXR"], "--joints RXR"),
+        (["--dof", "0"], "dof: expected a positive number of joints, got 0"),
+        (["--dof", "seven"], "'seven' is not a valid integer"),
+        (["--joints", "RXR"], "joints: expected letters R (revolute) and P"),
         (["--dof", "3", "--joints", "RR"], "does not match"),
         (["--dof", "3", "--robot", "lwr3"], "not both"),
         (["--robot", "no-such-robot"], "no-such-robot"),
         (["--robot", "lwr3", "--formulation", "dh"], "--formulation"),
-        (["--robot", "lwr3", "--planar"], "--planar"),
-        (["--dof", "3", "--jobs", "0"], "--jobs"),
-        (["--dof", "3", "--trials", "0"], "--trials"),
-        (["--dof", "3", "--variants", "0002"], "--variants"),
+        (["--robot", "lwr3", "--planar"], "planar: applies to general chains"),
+        (["--dof", "3", "--jobs", "0"], "jobs: expected a positive number"),
+        (["--dof", "3", "--trials", "0"], "trials: expected a positive number"),
+        (["--dof", "3", "--variants", "0002"], "variant: expected four bits"),
         (["--dof", "3", "--formulation", "dh", "--planar"], "planar"),
         ([], "--dof"),
         (["--check-certificate", "missing.json"], "missing.json"),

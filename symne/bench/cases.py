@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from .. import dynamics
+from ..errors import ArgumentError, pip_install
 from ..model import Robot
 from .timing import Timing
 
@@ -133,7 +134,7 @@ def check_output(group: str, output, ref: Reference, factorization: str | None) 
         return 0.0  # a general qd_r depends on the factorization; covered at qd_r = qd
     if group == "inverse_dynamics":
         return _relative(out, ref.inverse_dynamics)
-    raise ValueError(f"group: expected one of {', '.join(GROUPS)}, got {group!r}")
+    raise ArgumentError(f"group: expected one of {', '.join(GROUPS)}, got {group!r}")
 
 
 @dataclass(frozen=True)
@@ -272,7 +273,7 @@ def pinocchio_cases(robot: Robot) -> list[Case] | list[CaseResult]:
 
         from ..interop.pinocchio import to_pinocchio
     except ImportError as exc:
-        note = f"Pinocchio unavailable ({exc}); pip install pin"
+        note = f"Pinocchio unavailable ({exc}); {pip_install('pin')}"
         return [skipped(g, f, "-", "Pinocchio", note) for g, f in names]
     model = to_pinocchio(robot)
     data = model.createData()

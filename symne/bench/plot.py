@@ -6,20 +6,19 @@ non-interactive Agg backend, so plotting works on a headless machine.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
+from ..errors import ArgumentError, SymneError, pip_install
+from ..files import atomic_path
 from .cases import GROUPS
-from .report import public_mode
 from .runner import BenchResult
 
 __all__ = ["PlotUnavailableError", "plot_scaling"]
 
-PLOT_INSTALL_HINT = "--plot needs matplotlib: pip install matplotlib (or pip install 'symne[plot]')"
+PLOT_INSTALL_HINT = f"--plot needs matplotlib: {pip_install('matplotlib')}"
 
 
-class PlotUnavailableError(Exception):
+class PlotUnavailableError(SymneError):
     """matplotlib is not installed; the message is a one-line install hint."""
 
 
@@ -120,7 +119,7 @@ def plot_scaling(result: BenchResult, path) -> Path:
     path = Path(path)
     groups = [g for g in GROUPS if _series(result, g)]
     if not groups:
-        raise ValueError("nothing to plot: no case was timed")
+        raise ArgumentError("nothing to plot: no case was timed")
     ops, cpu = _codegen_series(result)
     panels = len(groups) + bool(ops) + bool(cpu)
     cols = 2 if panels > 1 else 1
@@ -156,15 +155,9 @@ def plot_scaling(result: BenchResult, path) -> Path:
     m = result.machine
     fig.suptitle(f"symne bench: median time per call, {m['cpu']} ({m['cores']} cores)", fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.985))
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".png", dir=path.parent)
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=110, format="png")
-        os.chmod(tmp, public_mode())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+        with atomic_path(path, suffix=".png") as tmp:
+            fig.savefig(tmp, dpi=110, format="png")
     finally:
         plt.close(fig)
     return path

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import threading
+import time
 from dataclasses import replace
 from pathlib import Path
 
 import click
 
+from ..loaders import load_robot
 from ._common import UserError
 
 # Raw closed form of a dense random chain: 360 000 operations in C at N = 5
@@ -14,17 +17,47 @@ from ._common import UserError
 CHAIN_RAW_MAX_DOF = 5
 
 
-def _load(robot: str):
-    try:
-        from .. import load_robot
-    except ImportError:
-        raise UserError(
-            f"robot {robot!r}: robot loading (symne.load_robot) is not available in this build; use --dof N"
-        ) from None
-    try:
-        return load_robot(robot)
-    except (ValueError, OSError, KeyError) as exc:
-        raise UserError(str(exc).splitlines()[0] if str(exc) else f"robot {robot!r}: cannot load") from None
+class _Progress:
+    """Progress lines on stderr, each with the seconds since the start.
+
+    A step that runs long (a compiler on a large function) gets a line every
+    ``every`` seconds saying it is still running, so the run never goes
+    silent for minutes.
+    """
+
+    def __init__(self, enabled: bool, every: float = 30.0):
+        self.enabled, self.every = enabled, every
+        self.start = self.last = time.monotonic()
+        self.message = ""
+        self._stop = threading.Event()
+        self._lock = threading.Lock()
+        self._thread = threading.Thread(target=self._beat, name="symne-bench-progress", daemon=True)
+
+    def __enter__(self):
+        if self.enabled:
+            self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        if self._thread.is_alive():
+            self._thread.join()
+
+    def _say(self, text: str) -> None:
+        click.echo(f"  [{time.monotonic() - self.start:5.0f} s] {text}", err=True)
+        self.last = time.monotonic()
+
+    def __call__(self, message: str) -> None:
+        if self.enabled:
+            with self._lock:
+                self.message = message
+                self._say(message)
+
+    def _beat(self) -> None:
+        while not self._stop.wait(min(1.0, self.every / 2)):
+            with self._lock:
+                if self.message and time.monotonic() - self.last >= self.every:
+                    self._say(f"... still running: {self.message}")
 
 
 def _writable(path: Path, option: str) -> Path:
@@ -69,6 +102,12 @@ def _writable(path: Path, option: str) -> Path:
     show_default=True,
     help="Largest N for generated NE* code.",
 )
+@click.option(
+    "--raw-c",
+    is_flag=True,
+    help="Also compile the raw closed form to C when it is large (lwr3: over 4 minutes of gcc, twice); "
+    "by default only the small ones are compiled, and every one is timed in NumPy, as in the paper.",
+)
 @click.option("--no-c-loop", is_flag=True, help="Skip timing generated C inside a C loop.")
 @click.option("--no-libraries", is_flag=True, help="Skip Pinocchio and the Robotics Toolbox.")
 @click.option(
@@ -91,6 +130,7 @@ def bench(
     closed_form_max_dof,
     raw_max_dof,
     generated_max_dof,
+    raw_c,
     no_c_loop,
     no_libraries,
     seed,
@@ -114,10 +154,7 @@ def bench(
 
     if robot is None and dof_text is None:
         raise UserError("expected a ROBOT (e.g. lwr3) or --dof N (e.g. --dof 2-12)")
-    try:
-        dofs = parse_dofs(dof_text) if dof_text is not None else []
-    except ValueError as exc:
-        raise UserError(str(exc)) from None
+    dofs = parse_dofs(dof_text) if dof_text is not None else []
     if json_path is not None:
         _writable(json_path, "--json")
     if plot_path is not None:
@@ -139,21 +176,19 @@ def bench(
         closed_form_max_dof=closed_form_max_dof,
         raw_max_dof=closed_form_max_dof if raw_max_dof is None else raw_max_dof,
         generated_max_dof=generated_max_dof,
+        raw_c=raw_c,
         c_loop=not no_c_loop,
         libraries=not no_libraries,
         seed=seed,
         work_dir=keep_dir,
     )
     chain_options = replace(options, raw_max_dof=CHAIN_RAW_MAX_DOF if raw_max_dof is None else raw_max_dof)
-    robots = ([_load(robot)] if robot is not None else []) + [
+    robots = ([load_robot(robot)] if robot is not None else []) + [
         (random_dh_robot(n, seed), chain_options) for n in dofs
     ]
 
-    def progress(message):
-        if not quiet:
-            click.echo(f"  {message}", err=True)
-
-    result = run_bench(robots, options, progress)
+    with _Progress(enabled=not quiet) as progress:
+        result = run_bench(robots, options, progress)
     click.echo(format_table(result), nl=False)
     if json_path is not None:
         write_json(result, json_path)

@@ -27,6 +27,7 @@ import time
 
 import numpy as np
 
+from ..errors import ArgumentError
 from ..model import Robot
 from ..variants import Variant
 from .algebras import PolyAlgebra
@@ -96,7 +97,8 @@ def verify_variants(
         Superposition over links (symbolic engine, general chains).
     progress : callable, optional
         ``progress(total)`` is called once, then ``progress(None, k)`` as ``k``
-        more units of work are done.
+        more units of work are done; the units estimate time (a large link's
+        problem counts for more), so an ETA drawn from them holds.
     derivative_rule : callable, optional
         Replaces the rigid-body rule of the world formulation (a test of the
         check itself: a broken rule must make every variant fail).
@@ -116,9 +118,9 @@ def verify_variants(
     )
     variants = [str(Variant(v)) for v in (variants or Variant.all())]
     if not isinstance(jobs, int) or jobs < 1:
-        raise ValueError(f"jobs: expected a positive number of worker processes, got {jobs!r}")
+        raise ArgumentError(f"jobs: expected a positive number of worker processes, got {jobs!r}")
     if not isinstance(trials, int) or trials < 1:
-        raise ValueError(f"trials: expected a positive number of random points, got {trials!r}")
+        raise ArgumentError(f"trials: expected a positive number of random points, got {trials!r}")
     n = len(chain.joints)
 
     if engine == "symbolic":
@@ -166,18 +168,18 @@ def verify_variants(
 
 def _chain(dof, joints, robot, engine, formulation, backend, planar, derivative_rule):
     if engine not in ENGINES:
-        raise ValueError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
+        raise ArgumentError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
     if backend not in BACKENDS:
-        raise ValueError(f"backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
+        raise ArgumentError(f"backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
     if robot is not None:
         if not isinstance(robot, Robot):
-            raise ValueError(f"robot: expected a symne Robot, got {type(robot).__name__}")
+            raise ArgumentError(f"robot: expected a symne Robot, got {type(robot).__name__}")
         if dof is not None or joints is not None:
-            raise ValueError("robot: give either a robot or dof/joints, not both")
+            raise ArgumentError("robot: give either a robot or dof/joints, not both")
         if planar:
-            raise ValueError("planar: applies to general chains; a robot's planarity is detected")
+            raise ArgumentError("planar: applies to general chains; a robot's planarity is detected")
         if formulation not in ("world", "robot"):
-            raise ValueError("formulation: a robot is verified in its own frames (no --formulation)")
+            raise ArgumentError("formulation: a robot is verified in its own frames (no --formulation)")
         exact = exact_constants(robot)
         info = {
             "name": robot.name,
@@ -188,22 +190,22 @@ def _chain(dof, joints, robot, engine, formulation, backend, planar, derivative_
         }
         return RobotChain(exact), "robot", info
     if formulation not in FORMULATIONS:
-        raise ValueError(f"formulation: expected one of {', '.join(FORMULATIONS)}, got {formulation!r}")
+        raise ArgumentError(f"formulation: expected one of {', '.join(FORMULATIONS)}, got {formulation!r}")
     if joints is None:
         if dof is None:
-            raise ValueError("dof: give the number of joints (or joints, or a robot)")
+            raise ArgumentError("dof: give the number of joints (or joints, or a robot)")
         if isinstance(dof, bool) or not isinstance(dof, int) or dof < 1:
-            raise ValueError(f"dof: expected a positive number of joints, got {dof!r}")
+            raise ArgumentError(f"dof: expected a positive number of joints, got {dof!r}")
         joints = "R" * dof
     else:
         joints = check_joints(joints.upper() if isinstance(joints, str) else joints)
         if dof is not None and dof != len(joints):
-            raise ValueError(f"dof: {dof} does not match joints {joints!r} ({len(joints)} joints)")
+            raise ArgumentError(f"dof: {dof} does not match joints {joints!r} ({len(joints)} joints)")
     if formulation == "dh":
         if planar:
-            raise ValueError("planar: supported by the world formulation only")
+            raise ArgumentError("planar: supported by the world formulation only")
         if derivative_rule is not None:
-            raise ValueError("derivative_rule: applies to the world formulation only")
+            raise ArgumentError("derivative_rule: applies to the world formulation only")
         return DHChain(joints), "dh", None
     return WorldChain(joints, planar=planar, rule=derivative_rule or rigid_body_rule), "world", None
 
@@ -249,9 +251,27 @@ def _run(args):
     return key, analyse(sub.build(alg), alg, variants=variants, form=form)
 
 
+def cost(key) -> int:
+    """The relative time of a problem, so that progress (and its ETA) counts time, not problems.
+
+    Split problems grow with their link ``k``: measured with the world
+    formulation (N = 16, one run), the mass part about as ``k^3.5`` and the
+    inertia part as ``k^3``, so the last links take most of the run and an
+    ETA that counted problems would promise far too little.
+    """
+    k, part = key
+    if k is None:
+        return 1
+    return max(1, round(k**3.5 if part == "mass" else k**3))
+
+
 def _solve(chain, problems, spec, variants, jobs, exhaustive, progress):
-    """``{problem key: Findings}``, sequentially or in ``jobs`` worker processes."""
-    total = len(problems) * (1 + len(variants))
+    """``{problem key: Findings}``, sequentially or in ``jobs`` worker processes.
+
+    ``progress`` counts in units of :func:`cost`: each problem is worth its
+    cost once for its common part and once per variant.
+    """
+    total = sum(cost(key) for key in problems) * (1 + len(variants))
     if progress:
         progress(total)
     runs = {}
@@ -261,7 +281,8 @@ def _solve(chain, problems, spec, variants, jobs, exhaustive, progress):
             form = None if exhaustive else [v for v in variants if v not in failed]
             sub = _problem_chain(chain, key)
             alg = _algebra(spec, sub)
-            tick = (lambda: progress(None, 1)) if progress else None
+            weight = cost(key)
+            tick = (lambda: progress(None, weight)) if progress else None  # noqa: B023 - called in this loop
             found = analyse(sub.build(alg), alg, variants=variants, form=form, progress=tick)
             failed |= {v for v, f in found.variants.items() if f.get("skew") is not None}
             runs[key] = found
@@ -280,13 +301,14 @@ def _solve(chain, problems, spec, variants, jobs, exhaustive, progress):
     )
     with context.Pool(jobs) as pool:
         for key, found in pool.imap_unordered(_run, tasks):
-            if key in runs:
+            common = key not in runs  # the common part counts once, however many shares a problem has
+            if common:
+                runs[key] = found
+            else:
                 runs[key].variants.update(found.variants)
                 runs[key].seconds.update(found.seconds)
-            else:
-                runs[key] = found
             if progress:
-                progress(None, len(found.variants) + 1)
+                progress(None, cost(key) * (len(found.variants) + common))
     return runs
 
 
