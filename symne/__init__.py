@@ -3,6 +3,9 @@
 See the README for a tour; the public API is re-exported here.
 """
 
+__version__ = "0.1.0"  # first: modules imported below read it
+
+from .compiled import CompiledDynamics, CompileError, CompileWarning, compile  # noqa: A004
 from .control import (
     ActuatorFault,
     ExternalForce,
@@ -28,10 +31,12 @@ from .loaders import load_robot
 from .model import DH, Inertia, Joint, Link, Origin, Robot, RobotModelError
 from .variants import SKEW_CONSISTENT, Variant
 
-__version__ = "0.1.0"
-
 __all__ = [
     "ActuatorFault",
+    "CompileError",
+    "CompileWarning",
+    "CompiledDynamics",
+    "compile",
     "ExternalForce",
     "MomentumObserver",
     "PassivityController",

@@ -47,11 +47,11 @@ def _check_robot(robot) -> Robot:
     return robot
 
 
-def _states(robot: Robot, **arrays):
-    """Validate and broadcast state arrays; return ``(batch_shape, {name: columns})``.
+def check_states(robot: Robot, arrays: dict, finite: bool = True):
+    """Validate state arrays; return ``(broadcast shape, {name: float array})``.
 
-    Columns are per-joint scalars: Python floats for a single state, flat
-    contiguous arrays for a batch.
+    The checks, and their one-line errors, of every function here (and of
+    :func:`symne.compile`'s methods, which check finiteness in C instead).
     """
     n = robot.dof
     checked = {}
@@ -65,14 +65,29 @@ def _states(robot: Robot, **arrays):
                 f"{name}: expected shape (N,) or (..., N) with N = {n} joints of {robot.name!r}, "
                 f"got shape {a.shape}"
             )
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"{name}: expected finite values, found NaN or infinity")
+        if finite and not np.all(np.isfinite(a)):
+            raise not_finite(name)
         checked[name] = a
     try:
         shapes = np.broadcast_shapes(*(a.shape for a in checked.values()))
     except ValueError:
         detail = ", ".join(f"{k} {a.shape}" for k, a in checked.items())
         raise ValueError(f"state arrays do not broadcast together: {detail}") from None
+    return shapes, checked
+
+
+def not_finite(name: str) -> ValueError:
+    return ValueError(f"{name}: expected finite values, found NaN or infinity")
+
+
+def _states(robot: Robot, **arrays):
+    """Validate and broadcast state arrays; return ``(batch_shape, {name: columns})``.
+
+    Columns are per-joint scalars: Python floats for a single state, flat
+    contiguous arrays for a batch.
+    """
+    n = robot.dof
+    shapes, checked = check_states(robot, arrays)
     batch = shapes[:-1]
     columns = {}
     for name, a in checked.items():

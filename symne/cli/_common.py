@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import click
 
+from ..compiled import CompileError
 from ..model import RobotModelError
 
 
@@ -25,7 +26,7 @@ def run_main(group: click.Group, argv) -> int:
         return e.exit_code
     except click.exceptions.Exit as e:
         return e.exit_code
-    except (RobotModelError, FileNotFoundError) as e:
+    except (RobotModelError, FileNotFoundError, CompileError) as e:
         click.echo(f"Error: {e}", err=True)
         return 2
     return rv if isinstance(rv, int) else 0

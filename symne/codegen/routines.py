@@ -349,8 +349,30 @@ def _split_long_sums(temporaries, results):
     return new_temporaries + tail, new_results
 
 
-def build_routine(spec: RoutineSpec, outputs: Sequence[se.Basic], n: int, cse: bool) -> Routine:
-    """CSE (or expansion, for a raw closed form), operation counts and conversion for the printers."""
+def _cse_groups(outputs, groups):
+    """``se.cse`` of each group of consecutive outputs on its own, temporaries renamed to stay distinct.
+
+    symengine's CSE of several large sweeps together can take minutes on a dense arm (observer_terms of
+    a 7-joint URDF arm) where each sweep alone takes a tenth of a second.
+    """
+    temporaries, results, start = [], [], 0
+    for size in groups:
+        part_temps, part_results = se.cse(outputs[start : start + size])
+        start += size
+        rename = {t: se.Symbol(f"x{len(temporaries) + k}") for k, (t, _) in enumerate(part_temps)}
+        temporaries += [(rename[t], e.xreplace(rename)) for t, e in part_temps]
+        results += [e.xreplace(rename) for e in part_results]
+    return temporaries, results
+
+
+def build_routine(
+    spec: RoutineSpec, outputs: Sequence[se.Basic], n: int, cse: bool, groups: Sequence[int] | None = None
+) -> Routine:
+    """CSE (or expansion, for a raw closed form), operation counts and conversion for the printers.
+
+    ``groups``, sizes of consecutive runs of ``outputs``, eliminates common subexpressions within each
+    run only (faster to derive, some sharing lost); by default across all outputs.
+    """
     outputs = [se.sympify(e) for e in outputs]
     # The NE* routines keep their intermediate quantities either way: without
     # them the unrolled recursion would be a (much larger) closed form again.
@@ -359,7 +381,7 @@ def build_routine(spec: RoutineSpec, outputs: Sequence[se.Basic], n: int, cse: b
         outputs = [se.expand(e) for e in outputs]
     before = count_ops(outputs)
     if eliminate:
-        temporaries, results = se.cse(outputs)
+        temporaries, results = se.cse(outputs) if groups is None else _cse_groups(outputs, groups)
         temporaries = _without_dead(temporaries, results)
     else:
         temporaries, results = _share_repeated(outputs)

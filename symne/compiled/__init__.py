@@ -1,0 +1,196 @@
+"""``symne.compile(robot)``: the numeric API at compiled speed, with no codegen step to run.
+
+The first call for a robot generates its NE*-based routines from the recursion (seconds, no closed
+form), writes them as a package into the user's cache directory and builds the C with cffi; later
+calls, in any process, load that build.  See :mod:`symne.compiled.cache` for the key and the
+guarantees, and :class:`~symne.compiled.dynamics.CompiledDynamics` for the methods.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+import tempfile
+import warnings
+from pathlib import Path
+
+from ..model import Robot
+from ..variants import Variant
+from . import cache as store
+from .dynamics import CompiledDynamics
+
+__all__ = ["compile", "CompiledDynamics", "CompileError", "CompileWarning"]
+
+
+class CompileError(RuntimeError):
+    """The C code of a robot could not be built or loaded; the message says what is missing.
+
+    A user's environment, not a bug: the CLI prints it as one line with exit code 2.
+    """
+
+
+class CompileWarning(UserWarning):
+    """A one-line notice from :func:`symne.compile`: a fallback taken, or a damaged cache entry rebuilt."""
+
+
+#: Compiled robots of this process, by cache entry (loading an extension twice gains nothing).
+_LOADED: dict[tuple, CompiledDynamics] = {}
+
+
+def compile(robot, *, variant="0001", cache=True, fallback=True) -> CompiledDynamics:  # noqa: A001
+    """Compiled dynamics of ``robot``: the numeric API's functions as methods, at C speed.
+
+    Parameters
+    ----------
+    robot : Robot, or str
+        A robot, a built-in robot name or a robot file (see :func:`symne.load_robot`).
+    variant : str
+        The NE* variant of ``passivity_torque``, ``ne_star`` and the default ``coriolis_matrix``.
+        ``coriolis_matrix`` also carries the other skew-consistent variant(s).
+    cache : bool
+        Keep the generated code and its build in the user cache directory (``$SYMNE_CACHE_DIR``, else
+        ``$XDG_CACHE_HOME/symne``, else ``~/.cache/symne``) and reuse them; ``False`` builds afresh
+        in a temporary directory.
+    fallback : bool
+        Without cffi or a working C compiler, use the generated NumPy code and say so in one
+        :class:`CompileWarning` line (default); ``False`` raises :class:`CompileError` instead.
+
+    Returns
+    -------
+    CompiledDynamics
+        ``mass_matrix(q)``, ``gravity_torques(q)``, ``coriolis_vector(q, qd)``,
+        ``coriolis_matrix(q, qd, variant=None)``, ``mass_matrix_derivative(q, qd)``,
+        ``coriolis_transpose_qd(q, qd)``, ``momentum(q, qd)``, ``rnea(q, qd, qdd)``,
+        ``ne_star(q, qd, qd_a, qdd)``, ``passivity_torque(q, qd, qd_r, qdd_r)``: each takes one state,
+        shape ``(N,)``, or a batch, ``(..., N)`` (one C call for the whole batch), checks its
+        arguments as the numeric API does (a NaN or an infinity is refused), and returns its numbers.
+        ``backend`` says whether C or NumPy runs them.
+
+    Raises
+    ------
+    CompileError
+        With ``fallback=False``, when the C cannot be built; the message names what is missing.
+    symne.RobotModelError
+        Unknown robot name or a bad robot file.
+    """
+    robot = _robot(robot)
+    variant = Variant(variant)
+    key = store.entry_key(robot, variant)
+    if not cache_enabled(cache):
+        return _build(
+            robot, variant, key, Path(tempfile.mkdtemp(prefix="symne-compile-")), fallback, temp=True
+        )
+    directory = store.entry_dir(key)
+    loaded = _LOADED.get((directory, fallback))
+    if loaded is not None:
+        return loaded
+    result = _build(robot, variant, key, directory, fallback)
+    _LOADED[(directory, fallback)] = result
+    return result
+
+
+def cache_enabled(value) -> bool:
+    if not isinstance(value, bool):
+        raise TypeError(f"cache: expected True or False, got {value!r}")
+    return value
+
+
+def _robot(robot) -> Robot:
+    if isinstance(robot, Robot):
+        return robot
+    from ..loaders import load_robot
+
+    return load_robot(robot)
+
+
+def _notice(message: str) -> None:
+    warnings.warn(message, CompileWarning, stacklevel=3)
+
+
+def _entry(robot, variant, key, directory, temp):
+    """Make sure the entry ``directory`` holds the package: checked if cached, else generated."""
+    if not temp:
+        try:
+            store.check_entry(directory, key)
+            return
+        except store.CacheError as e:
+            if directory.exists():
+                _notice(f"symne.compile({robot.name}): damaged cache entry rebuilt ({e})")
+                store.remove_entry(directory)
+    files = _generate(robot, variant)
+    if temp:
+        for name, text in files.items():
+            (directory / name).write_text(text)
+        return
+    try:
+        store.write_entry(directory, key, files)
+    except store.CacheError:  # another process won the race with a damaged entry: replace it once
+        store.remove_entry(directory)
+        store.write_entry(directory, key, files)
+
+
+def _generate(robot, variant) -> dict[str, str]:
+    from .. import __version__
+    from ..codegen.render import PackageMeta, render_package
+    from . import routines
+
+    meta = PackageMeta(
+        version=__version__,
+        robot=robot.name,
+        robot_argument=robot.name,
+        fingerprint=robot.fingerprint(),
+        dof=robot.dof,
+        joint_types=robot.joint_types,
+        variant=str(variant),
+        cse=True,
+        targets=("numpy", "c"),
+    )
+    return render_package(meta, routines.derive(robot, variant))
+
+
+def _build(robot, variant, key, directory, fallback, temp=False) -> CompiledDynamics:
+    from ..codegen.package import forget_package, import_package
+    from ..codegen.render import identifier
+
+    _entry(robot, variant, key, directory, temp)
+    name = f"_symne_compiled_{identifier(directory.name)}"
+    forget_package(name)
+    package = import_package(directory, name)
+    importlib.import_module(name + ".build")
+    if temp:
+        package.build.BUILD_DIR = directory
+    reason = _load_c(robot, package, name)
+    if reason is not None:
+        if not fallback:
+            raise CompileError(f"symne.compile({robot.name}): {reason}")
+        _notice(f"symne.compile({robot.name}): using the generated NumPy code, not C: {reason}")
+    return CompiledDynamics(robot, variant, package, directory, reason=reason)
+
+
+def _load_c(robot, package, name) -> str | None:
+    """Import the package's C backend, building it if need be; None, or why it cannot be had."""
+    BuildError = package.build.BuildError
+    try:
+        package.c_backend  # noqa: B018 (imports and builds)
+        return None
+    except BuildError as e:
+        if "cannot load" not in str(e):
+            return _reason(e)
+        first = e
+    # The build on disk is damaged: rebuild it once.
+    _notice(f"symne.compile({robot.name}): damaged C build rebuilt ({first})")
+    sys.modules.pop(name + ".c_backend", None)
+    try:
+        package.build.build(force=True)
+        package.c_backend  # noqa: B018
+        return None
+    except BuildError as e:
+        return _reason(e)
+
+
+def _reason(error) -> str:
+    text = str(error)
+    prefix = "cannot build the C backend of "
+    if text.startswith(prefix):  # "... of ROBOT: what" -> "what"
+        text = text.split(": ", 1)[-1]
+    return text

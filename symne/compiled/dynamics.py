@@ -1,0 +1,304 @@
+"""The numeric API's functions as methods of one compiled robot.
+
+Each method takes what the function of :mod:`symne.dynamics` takes (without the robot), checks it
+the same way, with the same one-line errors, and returns the same numbers to round-off.  With the C
+engine a state or a whole batch is one call into C: the generated ``*_checked`` functions refuse a
+NaN or an infinity and say which argument holds it, so the check costs nothing from Python.  A float64
+array of shape ``(N,)`` skips every conversion (the path a control loop takes); anything else goes
+through :func:`symne.dynamics.check_states`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..dynamics import check_states, not_finite
+from ..variants import Variant
+from . import routines as R  # noqa: N812
+
+_F64 = np.dtype(np.float64)
+_ndarray = np.ndarray
+_empty = np.empty
+
+
+class _CEngine:
+    """Calls into the extension: ``single(name)`` and ``batch(name)`` return the C functions."""
+
+    name = "c"
+
+    def __init__(self, package):
+        module = package.c_backend
+        self.ffi, self.lib, self.prefix = module._ffi, module._lib, package.__name__
+        self.c_prefix = _c_prefix(package)
+        self.double = self.ffi.typeof("double[]")
+        self.observer = getattr(module, "MomentumObserver", None)
+
+    def function(self, name, batch=False):
+        return getattr(self.lib, f"{self.c_prefix}_{name}{'_batch' if batch else ''}_checked")
+
+
+def _c_prefix(package) -> str:
+    # The C symbols start with the robot's identifier, the stem of its header file.
+    return package.build.HEADER[: -len("_dynamics.h")]
+
+
+class CompiledDynamics:
+    """Compiled dynamics of one robot; made by :func:`symne.compile`.
+
+    Attributes
+    ----------
+    robot : Robot
+    variant : Variant
+        The NE* variant of :meth:`passivity_torque`, :meth:`ne_star` and the ``"sweeps"`` route of
+        :meth:`coriolis_transpose_qd`.
+    backend : {"c", "numpy"}
+        ``"c"``: the generated C, through cffi; ``"numpy"``: the generated NumPy code (no compiler
+        or no cffi here; :attr:`reason` says why).
+    reason : str or None
+        Why the C engine is not in use, or None.
+    coriolis_variants : tuple of str
+        The variants :meth:`coriolis_matrix` accepts.
+    path : pathlib.Path
+        The generated package in the cache.
+    DOF, FINGERPRINT : int, str
+        As in a generated package (the control code checks them).
+    """
+
+    def __init__(self, robot, variant, package, path, reason=None):
+        self.robot = robot
+        self.variant = Variant(variant)
+        self.path = path
+        self.reason = reason
+        self.DOF = robot.dof
+        self.FINGERPRINT = package.FINGERPRINT
+        self.coriolis_variants = tuple(str(v) for v in R.matrix_variants(self.variant))
+        self._shapes = {}
+        self._engine = _CEngine(package) if reason is None else None
+        self.backend = "numpy" if self._engine is None else "c"
+        self._numpy = package.numpy_backend
+        names = set(package.FUNCTIONS)
+        self._calls = {name: self._make(name, package) for name in names}
+        if self._engine is not None and self._engine.observer is not None:
+            #: The momentum observer's whole step in C (see symne.MomentumObserver).
+            self.MomentumObserver = self._engine.observer
+        # The fixed-argument methods, bound once: no method lookup or dispatch per call.
+        for method, routine in (
+            ("mass_matrix", "mass_matrix"),
+            ("gravity_torques", "gravity_torques"),
+            ("coriolis_vector", "coriolis_vector"),
+            ("mass_matrix_derivative", R.MASS_MATRIX_DERIVATIVE),
+            ("momentum", "momentum"),
+            ("observer_terms", R.OBSERVER_TERMS),
+            ("inverse_dynamics", "inverse_dynamics"),
+        ):
+            call = self._calls[routine]
+            call.__doc__ = getattr(type(self), method).__doc__
+            setattr(self, method, call)
+
+    def __repr__(self) -> str:
+        return f"<CompiledDynamics of {self.robot.name!r}, variant {self.variant}, backend {self.backend}>"
+
+    # --- calls -----------------------------------------------------------------------------
+
+    def _make(self, name, package):
+        spec = getattr(package.numpy_backend, name)
+        arguments = _arguments(name)
+        shape = _output_shape(name, self.DOF)
+        if self._engine is None:
+            return _numpy_call(self, spec, arguments)
+        return _c_call(self, name, arguments, shape)
+
+    def _variant(self, variant, allowed=None):
+        """The variant asked for, checked against what was compiled."""
+        if variant is None:
+            return self.variant
+        v = Variant(variant)
+        if str(v) not in (allowed or (str(self.variant),)):
+            have = ", ".join(allowed or (str(self.variant),))
+            raise ValueError(
+                f"variant: this robot was compiled for NE* variant {self.variant} (here: {have}), got {v}; "
+                f"symne.compile(robot, variant={str(v)!r}) compiles it"
+            )
+        return v
+
+    # --- the numeric API --------------------------------------------------------------------
+    # The fixed-argument methods below document the calls __init__ binds in their place.
+
+    def mass_matrix(self, q):
+        """Joint-space inertia matrix ``M(q)``, shape ``(..., N, N)``; see :func:`symne.mass_matrix`."""
+        raise AssertionError("bound in __init__")  # pragma: no cover
+
+    def gravity_torques(self, q):
+        """Gravity torques ``g(q)``; see :func:`symne.gravity_torques`."""
+        raise AssertionError("bound in __init__")  # pragma: no cover
+
+    def coriolis_vector(self, q, qd):
+        """Coriolis and centrifugal torques ``c(q, qd)``; see :func:`symne.coriolis_vector`."""
+        raise AssertionError("bound in __init__")  # pragma: no cover
+
+    def mass_matrix_derivative(self, q, qd):
+        """Exact ``Mdot`` along ``qd``; see :func:`symne.mass_matrix_derivative`."""
+        raise AssertionError("bound in __init__")  # pragma: no cover
+
+    def momentum(self, q, qd):
+        """Generalized momentum ``p = M(q) qd``; see :func:`symne.momentum`."""
+        raise AssertionError("bound in __init__")  # pragma: no cover
+
+    def observer_terms(self, q, qd):
+        """``[p, beta]`` with ``p = M qd`` and ``beta = C^T qd - g``, shape ``(..., 2, N)``."""
+        raise AssertionError("bound in __init__")  # pragma: no cover
+
+    def inverse_dynamics(self, q, qd, qdd):
+        """``M qdd + c + g``, :meth:`rnea` with gravity (the name the control code asks for)."""
+        raise AssertionError("bound in __init__")  # pragma: no cover
+
+    def coriolis_matrix(self, q, qd, variant=None):
+        """``C*(q, qd)`` of a compiled variant (default: the robot's); see :func:`symne.coriolis_matrix`.
+
+        ``variant`` is one of :attr:`coriolis_variants`.
+        """
+        v = self._variant(variant, self.coriolis_variants)
+        return self._calls[R.matrix_routine(v)](q, qd)
+
+    def coriolis_transpose_qd(self, q, qd, method="dual", variant=None):
+        """``C^T(q, qd) qd``; see :func:`symne.coriolis_transpose_qd`.
+
+        ``method="sweeps"`` (the paper's N sweeps) is compiled for :attr:`variant` only.
+        """
+        if method == "dual":
+            if variant is not None:
+                Variant(variant)  # the library checks it even where it is not used
+            return self._calls["coriolis_transpose_qd"](q, qd)
+        if method != "sweeps":
+            raise ValueError(f"method: expected 'dual' or 'sweeps', got {method!r}")
+        self._variant(variant)
+        return self._calls["coriolis_transpose_qd_sweeps"](q, qd)
+
+    def rnea(self, q, qd, qdd, gravity=True):
+        """Inverse dynamics ``M qdd + c (+ g)``; see :func:`symne.rnea`."""
+        if gravity:
+            return self._calls["inverse_dynamics"](q, qd, qdd)
+        return self._calls[R.NE_STAR_NO_GRAVITY](q, qd, qd, qdd)  # NE* with qd_a = qd is NE, any variant
+
+    def ne_star(self, q, qd, qd_a, qdd, variant=None, gravity=True):
+        """``NE*(q, qd, qd_a, qdd)`` of :attr:`variant`; see :func:`symne.ne_star`."""
+        self._variant(variant)
+        name = "passivity_torque" if gravity else R.NE_STAR_NO_GRAVITY
+        return self._calls[name](q, qd, qd_a, qdd)
+
+    def passivity_torque(self, q, qd, qd_r, qdd_r, variant=None):
+        """``M qdd_r + C* qd_r + g`` in one NE* sweep; see :func:`symne.passivity_torque`."""
+        if variant is not None:
+            self._variant(variant)
+        return self._calls["passivity_torque"](q, qd, qd_r, qdd_r)
+
+
+def _arguments(name) -> tuple[str, ...]:
+    """The numeric API's names for a routine's arguments (used in the error messages)."""
+    if name in ("mass_matrix", "gravity_torques"):
+        return ("q",)
+    if name == "inverse_dynamics":
+        return ("q", "qd", "qdd")
+    if name == "passivity_torque":
+        return ("q", "qd", "qd_r", "qdd_r")
+    if name == R.NE_STAR_NO_GRAVITY:
+        return ("q", "qd", "qd_a", "qdd")
+    return ("q", "qd")
+
+
+def _output_shape(name, n) -> tuple[int, ...]:
+    if name in ("mass_matrix", R.MASS_MATRIX_DERIVATIVE) or name.startswith("coriolis_matrix_"):
+        return (n, n)
+    if name == R.OBSERVER_TERMS:
+        return (2, n)
+    return (n,)
+
+
+def _numpy_call(owner, fn, arguments):
+    """A generated NumPy function behind the library's checks (NumPy passes NaN through)."""
+    robot = owner.robot
+
+    def call(*args):
+        _, arrays = check_states(robot, dict(zip(arguments, args, strict=True)))
+        return fn(*arrays.values())
+
+    return call
+
+
+def _c_call(owner, name, arguments, shape):
+    """The checked C function of routine ``name``, as a Python function of the numeric API's arguments."""
+    engine, robot, n = owner._engine, owner.robot, owner.DOF
+    single, batch = engine.function(name), engine.function(name, batch=True)
+    buffer, double = engine.ffi.from_buffer, engine.double
+    one = (n,)
+
+    def general(*args):
+        shapes, arrays = check_states(robot, dict(zip(arguments, args, strict=True)), finite=False)
+        rows = [np.ascontiguousarray(np.broadcast_to(a, shapes).reshape(-1, n)) for a in arrays.values()]
+        count = rows[0].shape[0]
+        out = _empty((count,) + shape)
+        if shapes == one:
+            status = single(*[buffer(double, r) for r in rows], buffer(double, out))
+        else:
+            status = batch(count, *[buffer(double, r) for r in rows], buffer(double, out)) if count else 0
+        if status:
+            raise not_finite(arguments[status - 1])
+        return out.reshape(shapes[:-1] + shape)
+
+    def fast(a):
+        return type(a) is _ndarray and a.dtype is _F64 and a.shape == one and a.flags.c_contiguous
+
+    # One function per arity: a control loop's call is then a few attribute tests and one C call.
+    if len(arguments) == 1:
+
+        def call(q):
+            if fast(q):
+                out = _empty(shape)
+                if single(buffer(double, q), buffer(double, out)):
+                    raise not_finite(arguments[0])
+                return out
+            return general(q)
+
+    elif len(arguments) == 2:
+
+        def call(q, qd):
+            if fast(q) and fast(qd):
+                out = _empty(shape)
+                status = single(buffer(double, q), buffer(double, qd), buffer(double, out))
+                if status:
+                    raise not_finite(arguments[status - 1])
+                return out
+            return general(q, qd)
+
+    elif len(arguments) == 3:
+
+        def call(q, qd, qdd):
+            if fast(q) and fast(qd) and fast(qdd):
+                out = _empty(shape)
+                status = single(
+                    buffer(double, q), buffer(double, qd), buffer(double, qdd), buffer(double, out)
+                )
+                if status:
+                    raise not_finite(arguments[status - 1])
+                return out
+            return general(q, qd, qdd)
+
+    else:
+
+        def call(q, qd, a, b):
+            if fast(q) and fast(qd) and fast(a) and fast(b):
+                out = _empty(shape)
+                status = single(
+                    buffer(double, q),
+                    buffer(double, qd),
+                    buffer(double, a),
+                    buffer(double, b),
+                    buffer(double, out),
+                )
+                if status:
+                    raise not_finite(arguments[status - 1])
+                return out
+            return general(q, qd, a, b)
+
+    call.__name__ = call.__qualname__ = name
+    return call
