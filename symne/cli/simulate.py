@@ -36,30 +36,56 @@ def _numbers(text: str | None, option: str, count: int | None = None):
 
 
 def _backend(choice: str, robot):
-    """The dynamics backend for ``--backend``, and its label for the report."""
-    if choice == "library":
-        return None, "library"
-    from ..control.backends import generated_fingerprint, load_generated_backend
+    """The dynamics backend for ``--backend``, its label, and notes on what was skipped (one line each).
 
-    targets = ("c", "numpy") if choice == "auto" else (choice,)
-    reasons = []
-    for target in targets:
-        try:
-            module = load_generated_backend(robot.name, target)
-        except ImportError as exc:
-            reasons.append(str(exc))
-            continue
-        fingerprint = generated_fingerprint(module)
-        if fingerprint != robot.fingerprint():
-            reasons.append(
-                f"generated {target} backend for {robot.name!r} is for model {fingerprint}, "
-                f"this robot is {robot.fingerprint()}: regenerate with `symne codegen`"
-            )
-            continue
-        return module, f"generated {target} ({module.__name__})"
-    if choice == "auto":
-        return None, "library"
-    raise UserError(reasons[0])
+    The same in every folder: ``symne.compile`` (cached per user), never a ``generated/`` package
+    of the working folder; one there is named in a note, with why it is not used.
+    """
+    if choice == "library":
+        return None, "library", []
+    import warnings
+
+    from ..compiled import CompileError, CompileWarning, compile
+    from ..control.backends import auto_backend
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", CompileWarning)
+        if choice == "auto":
+            dyn, label, notes = auto_backend(robot)
+        else:
+            try:
+                dyn = compile(robot, fallback=False, target=choice)
+            except CompileError as exc:
+                raise UserError(f"--backend c: {exc}; --backend auto falls back to NumPy") from None
+            label, notes = f"{'compiled C' if choice == 'c' else 'generated NumPy'} (symne.compile)", []
+    notes += [str(w.message) for w in caught if str(w.message) not in notes]
+    stale = _local_package_note(robot)
+    return dyn, label, notes + ([stale] if stale else [])
+
+
+def _local_package_note(robot) -> str | None:
+    """Why a ``generated/<robot>`` package in the working folder is not used, if there is one."""
+    import ast
+
+    from ..codegen.render import identifier
+
+    init = Path("generated") / identifier(robot.name) / "__init__.py"
+    if not init.is_file():
+        return None
+    fingerprint = None
+    try:
+        for node in ast.parse(init.read_text()).body:
+            if isinstance(node, ast.Assign) and [getattr(t, "id", None) for t in node.targets] == [
+                "FINGERPRINT"
+            ]:
+                fingerprint = ast.literal_eval(node.value)
+    except (OSError, SyntaxError, ValueError):
+        pass
+    if fingerprint == robot.fingerprint():
+        why = "symne.compile is used in every folder"
+    else:
+        why = f"it is stale (model {fingerprint}, this robot is {robot.fingerprint()})"
+    return f"{init.parent} in this folder not used: {why}"
 
 
 def _check_plot_target(path: str) -> None:
@@ -143,7 +169,8 @@ def _check_plot_target(path: str) -> None:
     type=click.Choice(BACKENDS),
     default="auto",
     show_default=True,
-    help="Dynamics code: generated C/NumPy for this robot when present (auto), or the library.",
+    help="Dynamics: auto = symne.compile's C, else its generated NumPy, else the library; "
+    "c or numpy = that code of symne.compile (c fails with one line if it cannot be built).",
 )
 @click.option("--plot", "plot_path", metavar="FILE.png", help="Draw errors and residuals to a PNG.")
 @click.option("--json", "as_json", is_flag=True, help="Print the results as JSON.")
@@ -170,7 +197,10 @@ def simulate(robot, plot_path, as_json, backend, **options):
     for name, option in (("force", "--force"), ("point", "--point")):
         fields[name] = _numbers(fields[name], option, count=3)
     fields["kind"] = fields.pop("scenario")
-    dyn, backend_label = _backend(backend, model)
+    dyn, backend_label, notes = _backend(backend, model)
+    if not as_json:
+        for note in notes:
+            click.echo(f"note: {note}", err=True)
     try:
         scenario = Scenario(**fields)
         progress = _progress_bar(scenario) if not as_json and sys.stderr.isatty() else None
@@ -179,7 +209,7 @@ def simulate(robot, plot_path, as_json, backend, **options):
         raise UserError(str(exc).splitlines()[0]) from None
     except FloatingPointError as exc:
         raise UserError(f"{exc}; try smaller gains or a shorter --dt") from None
-    summary = dict(result.summary, backend=backend_label)
+    summary = dict(result.summary, backend=backend_label, backend_notes=notes)
     if plot_path is not None:
         from ..control.plots import plot_scenario
 

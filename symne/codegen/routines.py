@@ -349,16 +349,22 @@ def _split_long_sums(temporaries, results):
     return new_temporaries + tail, new_results
 
 
+def _parts(outputs, groups):
+    start = 0
+    for size in groups:
+        yield outputs[start : start + size]
+        start += size
+
+
 def _cse_groups(outputs, groups):
     """``se.cse`` of each group of consecutive outputs on its own, temporaries renamed to stay distinct.
 
     symengine's CSE of several large sweeps together can take minutes on a dense arm (observer_terms of
-    a 7-joint URDF arm) where each sweep alone takes a tenth of a second.
+    a 7-joint URDF arm, for the reason in build_routine) where each sweep alone takes a tenth of a second.
     """
-    temporaries, results, start = [], [], 0
-    for size in groups:
-        part_temps, part_results = se.cse(outputs[start : start + size])
-        start += size
+    temporaries, results = [], []
+    for part in _parts(outputs, groups):
+        part_temps, part_results = se.cse(part)
         rename = {t: se.Symbol(f"x{len(temporaries) + k}") for k, (t, _) in enumerate(part_temps)}
         temporaries += [(rename[t], e.xreplace(rename)) for t, e in part_temps]
         results += [e.xreplace(rename) for e in part_results]
@@ -379,7 +385,9 @@ def build_routine(
     eliminate = cse or spec.route == NE_STAR
     if not eliminate:
         outputs = [se.expand(e) for e in outputs]
-    before = count_ops(outputs)
+    # Count each group apart too: expressions equal in structure but built apart (the dual sweep's real
+    # part and the momentum sweep) compare node by node over their whole tree when they meet in one memo.
+    before = sum(count_ops(part) for part in _parts(outputs, groups or [len(outputs)]))
     if eliminate:
         temporaries, results = se.cse(outputs) if groups is None else _cse_groups(outputs, groups)
         temporaries = _without_dead(temporaries, results)

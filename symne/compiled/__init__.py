@@ -37,7 +37,7 @@ class CompileWarning(UserWarning):
 _LOADED: dict[tuple, CompiledDynamics] = {}
 
 
-def compile(robot, *, variant="0001", cache=True, fallback=True) -> CompiledDynamics:  # noqa: A001
+def compile(robot, *, variant="0001", cache=True, fallback=True, target="c") -> CompiledDynamics:  # noqa: A001
     """Compiled dynamics of ``robot``: the numeric API's functions as methods, at C speed.
 
     Parameters
@@ -54,6 +54,8 @@ def compile(robot, *, variant="0001", cache=True, fallback=True) -> CompiledDyna
     fallback : bool
         Without cffi or a working C compiler, use the generated NumPy code and say so in one
         :class:`CompileWarning` line (default); ``False`` raises :class:`CompileError` instead.
+    target : {"c", "numpy"}
+        ``"numpy"`` skips C and uses the generated NumPy code (no compiler needed, slower).
 
     Returns
     -------
@@ -75,17 +77,18 @@ def compile(robot, *, variant="0001", cache=True, fallback=True) -> CompiledDyna
     """
     robot = _robot(robot)
     variant = Variant(variant)
+    if target not in ("c", "numpy"):
+        raise ValueError(f"target: expected 'c' or 'numpy', got {target!r}")
     key = store.entry_key(robot, variant)
     if not cache_enabled(cache):
-        return _build(
-            robot, variant, key, Path(tempfile.mkdtemp(prefix="symne-compile-")), fallback, temp=True
-        )
+        scratch = Path(tempfile.mkdtemp(prefix="symne-compile-"))
+        return _build(robot, variant, key, scratch, fallback, target, temp=True)
     directory = store.entry_dir(key)
-    loaded = _LOADED.get((directory, fallback))
+    loaded = _LOADED.get((directory, fallback, target))
     if loaded is not None:
         return loaded
-    result = _build(robot, variant, key, directory, fallback)
-    _LOADED[(directory, fallback)] = result
+    result = _build(robot, variant, key, directory, fallback, target)
+    _LOADED[(directory, fallback, target)] = result
     return result
 
 
@@ -117,8 +120,9 @@ def _entry(robot, variant, key, directory, temp):
             if directory.exists():
                 _notice(f"symne.compile({robot.name}): damaged cache entry rebuilt ({e})")
                 store.remove_entry(directory)
-    files = _generate(robot, variant)
+    files = _generate(robot, variant, key["targets"])
     if temp:
+        directory.mkdir()
         for name, text in files.items():
             (directory / name).write_text(text)
         return
@@ -129,7 +133,7 @@ def _entry(robot, variant, key, directory, temp):
         store.write_entry(directory, key, files)
 
 
-def _generate(robot, variant) -> dict[str, str]:
+def _generate(robot, variant, targets) -> dict[str, str]:
     from .. import __version__
     from ..codegen.render import PackageMeta, render_package
     from . import routines
@@ -143,12 +147,12 @@ def _generate(robot, variant) -> dict[str, str]:
         joint_types=robot.joint_types,
         variant=str(variant),
         cse=True,
-        targets=("numpy", "c"),
+        targets=tuple(targets),
     )
     return render_package(meta, routines.derive(robot, variant))
 
 
-def _build(robot, variant, key, directory, fallback, temp=False) -> CompiledDynamics:
+def _package(robot, variant, key, directory, temp):
     from ..codegen.package import forget_package, import_package
     from ..codegen.render import identifier
 
@@ -156,15 +160,27 @@ def _build(robot, variant, key, directory, fallback, temp=False) -> CompiledDyna
     name = f"_symne_compiled_{identifier(directory.name)}"
     forget_package(name)
     package = import_package(directory, name)
-    importlib.import_module(name + ".build")
-    if temp:
-        package.build.BUILD_DIR = directory
-    reason = _load_c(robot, package, name)
-    if reason is not None:
+    if "c" in key["targets"]:
+        importlib.import_module(name + ".build")
+        if temp:
+            package.build.BUILD_DIR = directory
+    return package, name
+
+
+def _build(robot, variant, key, directory, fallback, target, temp=False) -> CompiledDynamics:
+    """Only the C is generated (printing is most of a cold compile); the NumPy code only if C fails."""
+    if target == "numpy":
+        reason = "target='numpy' asked for"
+    else:
+        package, name = _package(robot, variant, dict(key, targets=["c"]), directory / "c", temp)
+        reason = _load_c(robot, package, name)
+        if reason is None:
+            return CompiledDynamics(robot, variant, package, directory / "c")
         if not fallback:
             raise CompileError(f"symne.compile({robot.name}): {reason}")
         _notice(f"symne.compile({robot.name}): using the generated NumPy code, not C: {reason}")
-    return CompiledDynamics(robot, variant, package, directory, reason=reason)
+    package, _ = _package(robot, variant, dict(key, targets=["numpy"]), directory / "numpy", temp)
+    return CompiledDynamics(robot, variant, package, directory / "numpy", reason=reason)
 
 
 def _load_c(robot, package, name) -> str | None:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..dynamics import check_states, not_finite
-from ..variants import Variant
+from ..variants import SKEW_CONSISTENT, Variant
 from . import routines as R  # noqa: N812
 
 _F64 = np.dtype(np.float64)
@@ -75,9 +75,8 @@ class CompiledDynamics:
         self._shapes = {}
         self._engine = _CEngine(package) if reason is None else None
         self.backend = "numpy" if self._engine is None else "c"
-        self._numpy = package.numpy_backend
-        names = set(package.FUNCTIONS)
-        self._calls = {name: self._make(name, package) for name in names}
+        self._calls = {name: self._make(name, package, _arguments(name)) for name in package.FUNCTIONS}
+        self._ne_star = self._make("passivity_torque", package, ("q", "qd", "qd_a", "qdd"))
         if self._engine is not None and self._engine.observer is not None:
             #: The momentum observer's whole step in C (see symne.MomentumObserver).
             self.MomentumObserver = self._engine.observer
@@ -86,7 +85,6 @@ class CompiledDynamics:
             ("mass_matrix", "mass_matrix"),
             ("gravity_torques", "gravity_torques"),
             ("coriolis_vector", "coriolis_vector"),
-            ("mass_matrix_derivative", R.MASS_MATRIX_DERIVATIVE),
             ("momentum", "momentum"),
             ("observer_terms", R.OBSERVER_TERMS),
             ("inverse_dynamics", "inverse_dynamics"),
@@ -100,13 +98,10 @@ class CompiledDynamics:
 
     # --- calls -----------------------------------------------------------------------------
 
-    def _make(self, name, package):
-        spec = getattr(package.numpy_backend, name)
-        arguments = _arguments(name)
-        shape = _output_shape(name, self.DOF)
+    def _make(self, name, package, arguments):
         if self._engine is None:
-            return _numpy_call(self, spec, arguments)
-        return _c_call(self, name, arguments, shape)
+            return _numpy_call(self, getattr(package.numpy_backend, name), arguments)
+        return _c_call(self, name, arguments, _output_shape(name, self.DOF))
 
     def _variant(self, variant, allowed=None):
         """The variant asked for, checked against what was compiled."""
@@ -136,10 +131,6 @@ class CompiledDynamics:
         """Coriolis and centrifugal torques ``c(q, qd)``; see :func:`symne.coriolis_vector`."""
         raise AssertionError("bound in __init__")  # pragma: no cover
 
-    def mass_matrix_derivative(self, q, qd):
-        """Exact ``Mdot`` along ``qd``; see :func:`symne.mass_matrix_derivative`."""
-        raise AssertionError("bound in __init__")  # pragma: no cover
-
     def momentum(self, q, qd):
         """Generalized momentum ``p = M(q) qd``; see :func:`symne.momentum`."""
         raise AssertionError("bound in __init__")  # pragma: no cover
@@ -151,6 +142,11 @@ class CompiledDynamics:
     def inverse_dynamics(self, q, qd, qdd):
         """``M qdd + c + g``, :meth:`rnea` with gravity (the name the control code asks for)."""
         raise AssertionError("bound in __init__")  # pragma: no cover
+
+    def mass_matrix_derivative(self, q, qd):
+        """Exact ``Mdot = C* + C*^T`` (skew-consistent ``C*``); see :func:`symne.mass_matrix_derivative`."""
+        c = self._calls[R.matrix_routine(SKEW_CONSISTENT[0])](q, qd)
+        return c + np.swapaxes(c, -1, -2)
 
     def coriolis_matrix(self, q, qd, variant=None):
         """``C*(q, qd)`` of a compiled variant (default: the robot's); see :func:`symne.coriolis_matrix`.
@@ -171,20 +167,20 @@ class CompiledDynamics:
             return self._calls["coriolis_transpose_qd"](q, qd)
         if method != "sweeps":
             raise ValueError(f"method: expected 'dual' or 'sweeps', got {method!r}")
-        self._variant(variant)
-        return self._calls["coriolis_transpose_qd_sweeps"](q, qd)
+        # Component i is qd^T C*_i (paper, eq. 28): the N sweeps are the columns of C*.
+        c = self._calls[R.matrix_routine(self._variant(variant))](q, qd)
+        return np.einsum("...ji,...j->...i", c, np.asarray(qd, dtype=float))
 
     def rnea(self, q, qd, qdd, gravity=True):
         """Inverse dynamics ``M qdd + c (+ g)``; see :func:`symne.rnea`."""
-        if gravity:
-            return self._calls["inverse_dynamics"](q, qd, qdd)
-        return self._calls[R.NE_STAR_NO_GRAVITY](q, qd, qd, qdd)  # NE* with qd_a = qd is NE, any variant
+        tau = self._calls["inverse_dynamics"](q, qd, qdd)
+        return tau if gravity else tau - self._calls["gravity_torques"](q)
 
     def ne_star(self, q, qd, qd_a, qdd, variant=None, gravity=True):
         """``NE*(q, qd, qd_a, qdd)`` of :attr:`variant`; see :func:`symne.ne_star`."""
         self._variant(variant)
-        name = "passivity_torque" if gravity else R.NE_STAR_NO_GRAVITY
-        return self._calls[name](q, qd, qd_a, qdd)
+        tau = self._ne_star(q, qd, qd_a, qdd)
+        return tau if gravity else tau - self._calls["gravity_torques"](q)
 
     def passivity_torque(self, q, qd, qd_r, qdd_r, variant=None):
         """``M qdd_r + C* qd_r + g`` in one NE* sweep; see :func:`symne.passivity_torque`."""
@@ -201,13 +197,11 @@ def _arguments(name) -> tuple[str, ...]:
         return ("q", "qd", "qdd")
     if name == "passivity_torque":
         return ("q", "qd", "qd_r", "qdd_r")
-    if name == R.NE_STAR_NO_GRAVITY:
-        return ("q", "qd", "qd_a", "qdd")
     return ("q", "qd")
 
 
 def _output_shape(name, n) -> tuple[int, ...]:
-    if name in ("mass_matrix", R.MASS_MATRIX_DERIVATIVE) or name.startswith("coriolis_matrix_"):
+    if name == "mass_matrix" or name.startswith("coriolis_matrix_"):
         return (n, n)
     if name == R.OBSERVER_TERMS:
         return (2, n)

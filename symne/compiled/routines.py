@@ -1,9 +1,11 @@
 """The routines of a compiled robot: every NE*-based function of the numeric API, and nothing else.
 
 No closed form (Christoffel symbols), so that generating a 7-joint arm takes seconds.  The routines
-of the codegen catalogue keep their names; the numeric API's other functions get their own specs
-here.  ``coriolis_matrix`` is one routine per variant, ``coriolis_matrix_<variant>``, for every
-variant :func:`matrix_variants` names, so a variant symne learns is compiled without a change here.
+of the codegen catalogue keep their names; what the numeric API has beyond them is computed from
+these (``Mdot = C* + C*^T``, NE* without gravity as NE* minus ``g``): each printed routine costs
+about a second of a cold compile.  ``coriolis_matrix`` is one routine per variant,
+``coriolis_matrix_<variant>``, for every variant :func:`matrix_variants` names, so a variant symne
+learns is compiled without a change here.
 """
 
 from __future__ import annotations
@@ -18,14 +20,11 @@ FROM_CATALOGUE = (
     "gravity_torques",
     "coriolis_vector",
     "coriolis_transpose_qd",
-    "coriolis_transpose_qd_sweeps",
     "momentum",
     "inverse_dynamics",
     "passivity_torque",
 )
 OBSERVER_TERMS = "observer_terms"
-MASS_MATRIX_DERIVATIVE = "mass_matrix_derivative"
-NE_STAR_NO_GRAVITY = "ne_star_no_gravity"
 
 
 def matrix_variants(variant: Variant) -> tuple[Variant, ...]:
@@ -45,41 +44,16 @@ def matrix_routine(variant) -> str:
     return f"coriolis_matrix_{variant}"
 
 
-def _spec(name, summary, description, arguments, output, output_description):
-    return RoutineSpec(name, summary, description, tuple(arguments), output, output_description, NE_STAR)
-
-
-def _extra_specs(variants) -> list[RoutineSpec]:
-    specs = [
-        _spec(
-            MASS_MATRIX_DERIVATIVE,
-            "``Mdot = dM/dt`` along ``qd``: column j is ``NE_0(q, 0, e_j)`` on dual numbers.",
-            "",
-            ["q", "qd"],
-            "matrix",
-            "Mdot(q, qd)",
-        ),
-        _spec(
-            NE_STAR_NO_GRAVITY,
-            "``NE*_0(q, qd, qd_a, qdd) = M qdd + C*(q, qd) qd_a``, NE* without gravity.",
-            "``qd_r`` holds ``qd_a`` and ``qdd_r`` holds ``qdd``.",
-            ["q", "qd", "qd_r", "qdd_r"],
-            "vector",
-            "joint torques",
-        ),
-    ]
-    for v in variants:
-        specs.append(
-            _spec(
-                matrix_routine(v),
-                f"Coriolis matrix ``C*(q, qd)`` of NE* variant {v}: column j is ``NE*_0(q, qd, e_j, 0)``.",
-                "",
-                ["q", "qd"],
-                "matrix",
-                "C*(q, qd)",
-            )
-        )
-    return specs
+def _matrix_spec(variant) -> RoutineSpec:
+    return RoutineSpec(
+        matrix_routine(variant),
+        f"Coriolis matrix ``C*(q, qd)`` of NE* variant {variant}: column j is ``NE*_0(q, qd, e_j, 0)``.",
+        "",
+        ("q", "qd"),
+        "matrix",
+        "C*(q, qd)",
+        NE_STAR,
+    )
 
 
 def _unit(n, j):
@@ -96,19 +70,10 @@ def derive(robot, variant: Variant, progress=None) -> list:
     # CSE of p and beta apart: together it can take minutes on a dense arm (see build_routine).
     routines.append(build_routine(by_name[OBSERVER_TERMS], p + beta, n, True, groups=(n, n)))
     s = dyn.symbols
-    variants = matrix_variants(variant)
-    outputs = {
-        MASS_MATRIX_DERIVATIVE: lambda: [x for row in dyn.mass_matrix_derivative() for x in row],
-        NE_STAR_NO_GRAVITY: lambda: dyn.sweep(s["qd"], s["qd_r"], s["qdd_r"]),
-    }
-    for v in variants:
-        outputs[matrix_routine(v)] = lambda v=v: [
-            x
-            for row in zip(*(dyn.sweep(s["qd"], _unit(n, j), None, variant=v) for j in range(n)), strict=True)
-            for x in row
-        ]
-    for spec in _extra_specs(variants):
+    for v in matrix_variants(variant):
         if progress is not None:
-            progress(spec.name)
-        routines.append(build_routine(spec, outputs[spec.name](), n, True))
+            progress(matrix_routine(v))
+        columns = [dyn.sweep(s["qd"], _unit(n, j), None, variant=v) for j in range(n)]
+        entries = [x for row in zip(*columns, strict=True) for x in row]
+        routines.append(build_routine(_matrix_spec(v), entries, n, True))
     return routines

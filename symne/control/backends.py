@@ -12,6 +12,11 @@ functions::
 robot; a generated module (``generated/<robot>/numpy_backend`` or
 ``c_backend``) answers them with no symne at run time.  Any object or module
 with the functions a user needs will do: :func:`resolve_backend` checks.
+
+``backend="auto"`` (the default of the observer, the controller and the
+simulator) resolves the same way in every folder, by :func:`auto_backend`:
+the robot compiled by :func:`symne.compile` (C), else its generated NumPy
+code (no compiler or cffi here), else the library.
 """
 
 from __future__ import annotations
@@ -20,12 +25,15 @@ import importlib
 import os
 import sys
 import types
+import warnings
 
 from .. import dynamics
 from ..model import Robot
 
 __all__ = [
+    "AUTO",
     "LibraryDynamics",
+    "auto_backend",
     "resolve_backend",
     "load_generated_backend",
     "generated_fingerprint",
@@ -40,6 +48,9 @@ BACKEND_FUNCTIONS = (
     "coriolis_transpose_qd",
     "passivity_torque",
 )
+
+
+AUTO = "auto"
 
 
 class LibraryDynamics:
@@ -84,20 +95,60 @@ class LibraryDynamics:
         return dynamics.ne_star(self.robot, q, qd, qd_r, qdd_r, variant=self.variant, gravity=True)
 
 
+def auto_backend(robot: Robot, ctqd: str = "dual", variant: str = "0001"):
+    """``(backend, label, skipped)`` for ``backend="auto"``: compiled C, else generated NumPy, else library.
+
+    ``label`` names what is used ("compiled C", "generated NumPy", "library"); ``skipped`` lists, one
+    line each, why faster ones were passed over.  Whatever the current folder: a ``generated/``
+    package there plays no part.
+    """
+    from ..compiled import CompileWarning, compile
+
+    if ctqd == "sweeps":  # the paper's N sweeps, asked for by name: the library runs them as written
+        return (
+            LibraryDynamics(robot, ctqd=ctqd, variant=variant),
+            "library",
+            ["ctqd='sweeps' asks for the library"],
+        )
+    skipped = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", CompileWarning)
+        try:
+            dyn = compile(robot, variant=variant)
+        except (OSError, ValueError, ImportError, RuntimeError) as e:  # e.g. an unwritable cache
+            dyn = None
+            skipped.append(f"symne.compile: {str(e).splitlines()[0] if str(e) else type(e).__name__}")
+    skipped += [str(w.message) for w in caught if issubclass(w.category, CompileWarning)]
+    if dyn is None:
+        return LibraryDynamics(robot, ctqd=ctqd, variant=variant), "library", skipped
+    label = "compiled C" if dyn.backend == "c" else "generated NumPy"
+    return dyn, f"{label} (symne.compile)", skipped
+
+
 def resolve_backend(robot: Robot, backend, needs, ctqd: str = "dual", variant: str = "0001"):
-    """The backend to use: ``backend`` itself once checked, or the library's.
+    """The backend to use: ``backend`` itself once checked, the library's, or the automatic choice.
 
     Parameters
     ----------
     robot : Robot
-    backend : None, object or module
-        ``None`` for :class:`LibraryDynamics`; otherwise anything with the
-        functions named in ``needs``.
+    backend : "auto", None, object or module
+        ``"auto"`` for :func:`auto_backend` (its notices become one :class:`symne.CompileWarning`
+        line each), ``None`` for :class:`LibraryDynamics`; otherwise anything with the functions
+        named in ``needs``.
     needs : sequence of str
         Function names the caller will call.
     """
+    if isinstance(backend, str) and backend == AUTO:
+        from ..compiled import CompileWarning
+
+        backend, _, skipped = auto_backend(robot, ctqd=ctqd, variant=variant)
+        for reason in skipped:
+            if not isinstance(backend, LibraryDynamics) or "sweeps" not in reason:
+                warnings.warn(reason, CompileWarning, stacklevel=3)
     if backend is None:
         return LibraryDynamics(robot, ctqd=ctqd, variant=variant)
+    if isinstance(backend, str):
+        raise ValueError(f"backend: expected 'auto', None or a dynamics backend, got {backend!r}")
     label = getattr(backend, "__name__", type(backend).__name__)
     missing = [name for name in needs if not callable(getattr(backend, name, None))]
     if missing:

@@ -41,9 +41,12 @@ class PassivityController:
         Diagonals of ``K_P``, ``K_D`` and ``Lambda`` (positive).
     variant : str
         The NE* variant; ``"0001"`` or ``"1110"`` for a passive loop.
-    backend : object or module, optional
+    backend : "auto", None, object or module
         Anything with ``passivity_torque(q, qd, qd_r, qdd_r)`` (e.g. a
-        generated module); default: :func:`symne.ne_star` with ``gravity=True``.
+        generated module); ``"auto"`` (default): the robot compiled by
+        ``symne.compile``, else the library (see
+        :func:`~symne.control.backends.auto_backend`); ``None``:
+        :func:`symne.ne_star` with ``gravity=True``.
 
     Examples
     --------
@@ -51,7 +54,7 @@ class PassivityController:
     >>> u = ctrl.torque(q, qd, *trajectory(t))                           # doctest: +SKIP
     """
 
-    def __init__(self, robot: Robot, kp, kd, lam, variant: str = "0001", backend=None):
+    def __init__(self, robot: Robot, kp, kd, lam, variant: str = "0001", backend="auto"):
         if not isinstance(robot, Robot):
             raise TypeError(f"robot: expected a symne Robot, got {type(robot).__name__}")
         n = robot.dof

@@ -131,7 +131,9 @@ class MomentumObserver:
     backend : object or module, optional
         A dynamics backend with ``observer_terms``, or with ``momentum``,
         ``coriolis_transpose_qd`` and ``gravity_torques`` (e.g.
-        ``generated.lwr3.c_backend``); default: the library.  When it also
+        ``generated.lwr3.c_backend``); ``"auto"`` (default): the robot compiled by
+        ``symne.compile`` (C, else its generated NumPy code), else the library;
+        ``None``: the library.  When it also
         has a compiled ``MomentumObserver`` (the generated C backend does),
         each sample is one call into C.  A callable ``ctqd`` overrides the
         backend's ``C^T qd``, and then only its ``momentum`` and
@@ -167,7 +169,7 @@ class MomentumObserver:
         dt: float,
         thresholds=None,
         ctqd="dual",
-        backend=None,
+        backend="auto",
         torque_input: str = "held",
         variant: str = "0001",
         t0: float = 0.0,

@@ -16,6 +16,7 @@ from .. import dynamics
 from ..kinematics_fk import point_jacobian
 from ..model import Robot
 from ._args import joint_vector, positive_diagonal, positive_number
+from .backends import AUTO, resolve_backend
 from .controller import PassivityController
 from .faults import ActuatorFault, ExternalForce
 from .observer import MomentumObserver, ObserverResult
@@ -183,7 +184,7 @@ def _rising_edges(above: np.ndarray) -> np.ndarray:
 
 
 def run_scenario(
-    robot: Robot, scenario: Scenario | None = None, backend=None, plant=None, progress=None
+    robot: Robot, scenario: Scenario | None = None, backend="auto", plant=None, progress=None
 ) -> ScenarioResult:
     """Simulate ``scenario`` on ``robot`` with the passivity controller and score the observer.
 
@@ -193,7 +194,8 @@ def run_scenario(
     scenario : Scenario, optional
     backend : object or module, optional
         Dynamics for the controller and the observer (e.g. a generated C
-        module), and for the plant unless ``plant`` is given; default: the library.
+        module), and for the plant unless ``plant`` is given; ``"auto"`` (default): see
+        :func:`~symne.control.backends.auto_backend`; ``None``: the library.
     plant : object or module, optional
         Dynamics of the simulated robot (see :func:`simulate`).
     progress : callable, optional
@@ -207,6 +209,8 @@ def run_scenario(
         error, peak fault-free residual.
     """
     sc = scenario or Scenario()
+    if isinstance(backend, str) and backend == AUTO:  # once, for the controller, plant and observer
+        backend = resolve_backend(robot, backend, (), ctqd=sc.ctqd)
     n = robot.dof
     dt = sc.dt
     trajectory = default_trajectory(robot, sc.duration, sc.trajectory)

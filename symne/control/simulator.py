@@ -96,7 +96,7 @@ def simulate(
     faults=(),
     q0=None,
     qd0=None,
-    backend=None,
+    backend="auto",
     progress=None,
 ) -> SimulationLog:
     """Run a controller on the robot for ``duration`` seconds, with faults.
@@ -121,7 +121,8 @@ def simulate(
         Initial state; default: the trajectory's start, at rest.
     backend : object or module, optional
         Plant dynamics: ``forward_dynamics(q, qd, tau)``, or ``mass_matrix``
-        and ``inverse_dynamics``; default: the library.
+        and ``inverse_dynamics``; ``"auto"`` (default): ``symne.compile``'s, else the library
+        (see :func:`~symne.control.backends.auto_backend`); ``None``: the library.
     progress : callable, optional
         Called as ``progress(k, total)`` every 100 samples.
 
