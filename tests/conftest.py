@@ -31,6 +31,12 @@ settings.register_profile(
 settings.register_profile("thorough", parent=settings.get_profile("ci"), max_examples=300)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
+# symne.compile (the default backend="auto" of the control code) caches its builds per user; the tests
+# keep theirs apart, under .pytest_cache, where a later run finds them (keyed by symne's source).
+os.environ.setdefault(
+    "SYMNE_CACHE_DIR", os.path.join(os.path.dirname(os.path.dirname(__file__)), ".pytest_cache", "symne")
+)
+
 PLACEMENTS = ("dh", "mdh", "origin")
 
 

@@ -30,7 +30,9 @@ def test_eq25_torque_equals_the_law_built_from_matrices(variant, seed):
     rng = np.random.default_rng(seed)
     robot = random_robot(rng, 3 + seed)
     (q, qd, q_d, qd_d, qdd_d), (kp, kd, lam) = _random_case(rng, robot)
-    ctrl = PassivityController(robot, kp, kd, lam, variant=variant)
+    ctrl = PassivityController(
+        robot, kp, kd, lam, variant=variant, backend=None
+    )  # random robots: the library, no compile each
     e, e_dot = q_d - q, qd_d - qd
     qd_r, qdd_r = qd_d + lam * e, qdd_d + lam * e_dot
     expected = (
@@ -75,12 +77,12 @@ def test_passivity_predicts_the_lyapunov_rate_exactly_for_skew_consistent_varian
     robot = random_robot(rng, 5, prismatic=False)
     state, (kp, kd, lam) = _random_case(rng, robot)
     for variant in ("0001", "1110"):
-        ctrl = PassivityController(robot, kp, kd, lam, variant=variant)
+        ctrl = PassivityController(robot, kp, kd, lam, variant=variant, backend=None)
         actual = _lyapunov_rate_in_closed_loop(robot, ctrl, state)
         predicted = ctrl.lyapunov_rate(*state)
         assert predicted < 0
         assert abs(actual - predicted) <= 1e-8 * abs(predicted)
-    ctrl = PassivityController(robot, kp, kd, lam, variant="0000")
+    ctrl = PassivityController(robot, kp, kd, lam, variant="0000", backend=None)
     actual = _lyapunov_rate_in_closed_loop(robot, ctrl, state)
     assert abs(actual - ctrl.lyapunov_rate(*state)) > 1e-4 * abs(ctrl.lyapunov_rate(*state))
 

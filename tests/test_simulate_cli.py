@@ -101,13 +101,11 @@ def test_user_mistakes_are_one_line_errors(capsys, args, message):
     assert "Traceback" not in err
 
 
-def test_backend_without_generated_code_is_one_line(capsys):
-    code, _, err = _run(capsys, "simulate", "planar2r", "--backend", "c", "--duration", "0.1")
-    assert code == 2
-    line = err.strip()
-    assert len(line.splitlines()) == 1
-    assert line.startswith("Error: no generated c backend for 'planar2r' (generated.planar2r.c_backend: ")
-    assert line.endswith("run `symne codegen planar2r` from the project root first")
+def test_backend_c_needs_no_generated_code(capsys):
+    # --backend c is symne.compile's C, in any folder: no `symne codegen planar2r` needed first.
+    code, out, err = _run(capsys, "simulate", "planar2r", "--backend", "c", "--duration", "0.1")
+    assert code == 0, err
+    assert "dynamics: compiled C (symne.compile)" in out
 
 
 def test_unknown_robot_is_one_line(capsys):
@@ -127,6 +125,7 @@ def test_cli_numbers_match_the_library(capsys):
     lib = run_scenario(
         symne.load_robot("lwr3"),
         Scenario(kind="collision", link=6, duration=0.2, at=0.08, fault_duration=0.08),
+        backend=None,
     ).summary
     assert s["detection_time"] == lib["detection_time"]
     np.testing.assert_array_equal(s["peak_residual_per_joint"], lib["peak_residual_per_joint"])

@@ -3,20 +3,25 @@
 
 The extension (cffi's API mode: a CPython extension module compiled from
 ``lwr3_dynamics.c``) is built the first time ``c_backend`` is imported,
-into a cache directory: ``$SYMNE_BUILD_DIR`` if set, else ``$XDG_CACHE_HOME/symne``
-(by default ``~/.cache/symne``).  Its file name carries a hash of the C code, the
-declarations, the compiler flags and the Python ABI, so a regenerated package never
-loads a stale build, and packages for several robots share the directory.
+into a cache directory: ``$SYMNE_BUILD_DIR`` if set, else ``$SYMNE_CACHE_DIR``, else
+``$XDG_CACHE_HOME/symne`` (by default ``~/.cache/symne``).  Its file name carries a hash
+of the C code, the declarations, the compiler flags, the interpreter's ABI, the cffi
+version and the compiler, so a regenerated package never loads a stale build, and an
+extension built by one environment is never loaded by another it does not fit.  Packages
+for several robots share the directory.
 
-Building needs cffi, a C compiler (``$CC`` picks one) and the Python headers; the
-NumPy backend needs none of them.  ``python -m <this package>.build`` builds ahead of
-time and prints the path of the extension.
+Building needs cffi, a C compiler (``$CC`` picks one), the Python headers and, on
+Python >= 3.12, setuptools; the NumPy backend needs none of them.  ``python -m <this
+package>.build`` builds ahead of time and prints the path of the extension.
 """
 
 import contextlib
 import hashlib
 import importlib.util
 import os
+import platform
+import shlex
+import shutil
 import sys
 import sysconfig
 import tempfile
@@ -34,32 +39,60 @@ COMPILE_ARGS = ("-std=c99", "-O2", "-g0", "-ffp-contract=off")
 CDEF = """
 void lwr3_mass_matrix(const double *q, double *out);
 void lwr3_mass_matrix_batch(size_t count, const double *q, double *out);
+int lwr3_mass_matrix_checked(const double *q, double *out);
+int lwr3_mass_matrix_batch_checked(size_t count, const double *q, double *out);
 void lwr3_gravity_torques(const double *q, double *out);
 void lwr3_gravity_torques_batch(size_t count, const double *q, double *out);
+int lwr3_gravity_torques_checked(const double *q, double *out);
+int lwr3_gravity_torques_batch_checked(size_t count, const double *q, double *out);
 void lwr3_coriolis_vector(const double *q, const double *qd, double *out);
 void lwr3_coriolis_vector_batch(size_t count, const double *q, const double *qd, double *out);
+int lwr3_coriolis_vector_checked(const double *q, const double *qd, double *out);
+int lwr3_coriolis_vector_batch_checked(size_t count, const double *q, const double *qd, double *out);
 void lwr3_coriolis_vector_christoffel(const double *q, const double *qd, double *out);
 void lwr3_coriolis_vector_christoffel_batch(size_t count, const double *q, const double *qd, double *out);
+int lwr3_coriolis_vector_christoffel_checked(const double *q, const double *qd, double *out);
+int lwr3_coriolis_vector_christoffel_batch_checked(size_t count, const double *q, const double *qd, double *out);
 void lwr3_coriolis_matrix_christoffel(const double *q, const double *qd, double *out);
 void lwr3_coriolis_matrix_christoffel_batch(size_t count, const double *q, const double *qd, double *out);
+int lwr3_coriolis_matrix_christoffel_checked(const double *q, const double *qd, double *out);
+int lwr3_coriolis_matrix_christoffel_batch_checked(size_t count, const double *q, const double *qd, double *out);
 void lwr3_coriolis_matrix_ne(const double *q, const double *qd, double *out);
 void lwr3_coriolis_matrix_ne_batch(size_t count, const double *q, const double *qd, double *out);
+int lwr3_coriolis_matrix_ne_checked(const double *q, const double *qd, double *out);
+int lwr3_coriolis_matrix_ne_batch_checked(size_t count, const double *q, const double *qd, double *out);
 void lwr3_coriolis_transpose_qd(const double *q, const double *qd, double *out);
 void lwr3_coriolis_transpose_qd_batch(size_t count, const double *q, const double *qd, double *out);
+int lwr3_coriolis_transpose_qd_checked(const double *q, const double *qd, double *out);
+int lwr3_coriolis_transpose_qd_batch_checked(size_t count, const double *q, const double *qd, double *out);
 void lwr3_coriolis_transpose_qd_sweeps(const double *q, const double *qd, double *out);
 void lwr3_coriolis_transpose_qd_sweeps_batch(size_t count, const double *q, const double *qd, double *out);
+int lwr3_coriolis_transpose_qd_sweeps_checked(const double *q, const double *qd, double *out);
+int lwr3_coriolis_transpose_qd_sweeps_batch_checked(size_t count, const double *q, const double *qd, double *out);
 void lwr3_coriolis_transpose_qd_christoffel(const double *q, const double *qd, double *out);
 void lwr3_coriolis_transpose_qd_christoffel_batch(size_t count, const double *q, const double *qd, double *out);
+int lwr3_coriolis_transpose_qd_christoffel_checked(const double *q, const double *qd, double *out);
+int lwr3_coriolis_transpose_qd_christoffel_batch_checked(size_t count, const double *q, const double *qd, double *out);
 void lwr3_momentum(const double *q, const double *qd, double *out);
 void lwr3_momentum_batch(size_t count, const double *q, const double *qd, double *out);
+int lwr3_momentum_checked(const double *q, const double *qd, double *out);
+int lwr3_momentum_batch_checked(size_t count, const double *q, const double *qd, double *out);
 void lwr3_inverse_dynamics(const double *q, const double *qd, const double *qdd, double *out);
 void lwr3_inverse_dynamics_batch(size_t count, const double *q, const double *qd, const double *qdd, double *out);
+int lwr3_inverse_dynamics_checked(const double *q, const double *qd, const double *qdd, double *out);
+int lwr3_inverse_dynamics_batch_checked(size_t count, const double *q, const double *qd, const double *qdd, double *out);
 void lwr3_passivity_torque(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 void lwr3_passivity_torque_batch(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
+int lwr3_passivity_torque_checked(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
+int lwr3_passivity_torque_batch_checked(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 void lwr3_passivity_torque_christoffel(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 void lwr3_passivity_torque_christoffel_batch(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
+int lwr3_passivity_torque_christoffel_checked(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
+int lwr3_passivity_torque_christoffel_batch_checked(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 void lwr3_observer_terms(const double *q, const double *qd, double *out);
 void lwr3_observer_terms_batch(size_t count, const double *q, const double *qd, double *out);
+int lwr3_observer_terms_checked(const double *q, const double *qd, double *out);
+int lwr3_observer_terms_batch_checked(size_t count, const double *q, const double *qd, double *out);
 typedef struct {
     double gain[7];
     double threshold[7];
@@ -87,13 +120,41 @@ class BuildError(RuntimeError):
         self.log = log
 
 
+#: Set to a directory to build there instead of the cache directory (before ``c_backend`` is imported).
+BUILD_DIR = None
+
+
 def cache_dir() -> Path:
-    """Where built extensions go: ``$SYMNE_BUILD_DIR``, else ``$XDG_CACHE_HOME/symne``."""
-    explicit = os.environ.get("SYMNE_BUILD_DIR")
+    """Where built extensions go: ``$SYMNE_BUILD_DIR``, ``$SYMNE_CACHE_DIR``, else ``$XDG_CACHE_HOME/symne``."""
+    explicit = BUILD_DIR or os.environ.get("SYMNE_BUILD_DIR") or os.environ.get("SYMNE_CACHE_DIR")
     if explicit:
         return Path(explicit)
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     return Path(base) / "symne"
+
+
+def compiler() -> tuple:
+    """``(name, path)`` of the C compiler cffi will call (``$CC``, else Python's own); path None if absent."""
+    command = os.environ.get("CC") or sysconfig.get_config_var("CC") or "cc"
+    words = shlex.split(command) or ["cc"]
+    return command, shutil.which(words[0])
+
+
+def cffi_version():
+    """The installed cffi's version, or None: a build is only valid with the cffi it was made by."""
+    try:
+        import cffi
+    except ImportError:
+        return None
+    return cffi.__version__
+
+
+def _compiler_identity() -> str:
+    command, path = compiler()
+    if path is None:
+        return f"missing {command}"
+    info = os.stat(os.path.realpath(path))
+    return f"{command} {os.path.realpath(path)} {info.st_size} {info.st_mtime_ns}"
 
 
 def _key() -> str:
@@ -105,6 +166,9 @@ def _key() -> str:
         " ".join(COMPILE_ARGS).encode(),
         sys.implementation.cache_tag.encode(),
         str(sysconfig.get_config_var("EXT_SUFFIX")).encode(),
+        platform.machine().encode(),
+        str(cffi_version()).encode(),
+        _compiler_identity().encode(),
     ):
         digest.update(hashlib.sha256(part).digest())
     return digest.hexdigest()[:16]
@@ -143,10 +207,11 @@ def build(force: bool = False, verbose: bool = False) -> Path:
     if target.exists() and not force:
         return target
     hint = "a C compiler (set CC to choose one) and the Python headers; the NumPy backend needs none of them"
-    try:
-        import cffi
-    except ImportError:
-        raise BuildError(f"cannot build the C backend of {ROBOT}: cffi is not installed (pip install cffi)") from None
+    missing = _missing()
+    if missing:
+        raise BuildError(f"cannot build the C backend of {ROBOT}: {missing}")
+    import cffi
+
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         workdir = tempfile.mkdtemp(prefix=".build-", dir=target.parent)
@@ -182,6 +247,18 @@ def build(force: bool = False, verbose: bool = False) -> Path:
     return target
 
 
+def _missing():
+    """What a build needs and this environment lacks, in words, or None."""
+    if cffi_version() is None:
+        return "cffi is not installed (pip install cffi)"
+    if sys.version_info >= (3, 12) and importlib.util.find_spec("setuptools") is None:
+        return "setuptools is not installed; cffi needs it to compile on Python >= 3.12 (pip install setuptools)"
+    command, path = compiler()
+    if path is None:
+        return f"no C compiler: {command!r} was not found (install gcc or clang, or set CC to one)"
+    return None
+
+
 def _remove_tree(path):
     import shutil
 
@@ -192,8 +269,11 @@ def load():
     """``(ffi, lib)`` of the extension, built first if need be."""
     path = build()
     spec = importlib.util.spec_from_file_location(module_name(), path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    try:
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+    except ImportError as e:  # a damaged file, or one this interpreter cannot load
+        raise BuildError(f"cannot load the C backend of {ROBOT} from {path}: {e}") from None
     return module.ffi, module.lib
 
 

@@ -4,6 +4,18 @@
 
 #include "lwr3_dynamics.h"
 
+/* 1 if all `size` doubles at x are finite, else 0. */
+static int all_finite(const double *x, size_t size)
+{
+    size_t k;
+    for (k = 0; k < size; ++k) {
+        if (!isfinite(x[k])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 void lwr3_mass_matrix(const double *q, double *out)
 {
     const double x0 = cos(q[1]);
@@ -254,6 +266,24 @@ void lwr3_mass_matrix_batch(size_t count, const double *q, double *out)
     }
 }
 
+int lwr3_mass_matrix_checked(const double *q, double *out)
+{
+    if (!all_finite(q, 7)) {
+        return 1;
+    }
+    lwr3_mass_matrix(q, out);
+    return 0;
+}
+
+int lwr3_mass_matrix_batch_checked(size_t count, const double *q, double *out)
+{
+    if (!all_finite(q, count * 7)) {
+        return 1;
+    }
+    lwr3_mass_matrix_batch(count, q, out);
+    return 0;
+}
+
 void lwr3_gravity_torques(const double *q, double *out)
 {
     const double x0 = cos(q[1]);
@@ -324,6 +354,24 @@ void lwr3_gravity_torques_batch(size_t count, const double *q, double *out)
     for (k = 0; k < count; ++k) {
         lwr3_gravity_torques(q + k * 7, out + k * 7);
     }
+}
+
+int lwr3_gravity_torques_checked(const double *q, double *out)
+{
+    if (!all_finite(q, 7)) {
+        return 1;
+    }
+    lwr3_gravity_torques(q, out);
+    return 0;
+}
+
+int lwr3_gravity_torques_batch_checked(size_t count, const double *q, double *out)
+{
+    if (!all_finite(q, count * 7)) {
+        return 1;
+    }
+    lwr3_gravity_torques_batch(count, q, out);
+    return 0;
 }
 
 void lwr3_coriolis_vector(const double *q, const double *qd, double *out)
@@ -445,6 +493,30 @@ void lwr3_coriolis_vector_batch(size_t count, const double *q, const double *qd,
     for (k = 0; k < count; ++k) {
         lwr3_coriolis_vector(q + k * 7, qd + k * 7, out + k * 7);
     }
+}
+
+int lwr3_coriolis_vector_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, 7)) {
+        return 2;
+    }
+    lwr3_coriolis_vector(q, qd, out);
+    return 0;
+}
+
+int lwr3_coriolis_vector_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 7)) {
+        return 2;
+    }
+    lwr3_coriolis_vector_batch(count, q, qd, out);
+    return 0;
 }
 
 void lwr3_coriolis_vector_christoffel(const double *q, const double *qd, double *out)
@@ -1554,6 +1626,30 @@ void lwr3_coriolis_vector_christoffel_batch(size_t count, const double *q, const
     for (k = 0; k < count; ++k) {
         lwr3_coriolis_vector_christoffel(q + k * 7, qd + k * 7, out + k * 7);
     }
+}
+
+int lwr3_coriolis_vector_christoffel_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, 7)) {
+        return 2;
+    }
+    lwr3_coriolis_vector_christoffel(q, qd, out);
+    return 0;
+}
+
+int lwr3_coriolis_vector_christoffel_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 7)) {
+        return 2;
+    }
+    lwr3_coriolis_vector_christoffel_batch(count, q, qd, out);
+    return 0;
 }
 
 void lwr3_coriolis_matrix_christoffel(const double *q, const double *qd, double *out)
@@ -2704,6 +2800,30 @@ void lwr3_coriolis_matrix_christoffel_batch(size_t count, const double *q, const
     }
 }
 
+int lwr3_coriolis_matrix_christoffel_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, 7)) {
+        return 2;
+    }
+    lwr3_coriolis_matrix_christoffel(q, qd, out);
+    return 0;
+}
+
+int lwr3_coriolis_matrix_christoffel_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 7)) {
+        return 2;
+    }
+    lwr3_coriolis_matrix_christoffel_batch(count, q, qd, out);
+    return 0;
+}
+
 void lwr3_coriolis_matrix_ne(const double *q, const double *qd, double *out)
 {
     const double x0 = cos(q[1]);
@@ -3138,6 +3258,30 @@ void lwr3_coriolis_matrix_ne_batch(size_t count, const double *q, const double *
     }
 }
 
+int lwr3_coriolis_matrix_ne_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, 7)) {
+        return 2;
+    }
+    lwr3_coriolis_matrix_ne(q, qd, out);
+    return 0;
+}
+
+int lwr3_coriolis_matrix_ne_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 7)) {
+        return 2;
+    }
+    lwr3_coriolis_matrix_ne_batch(count, q, qd, out);
+    return 0;
+}
+
 void lwr3_coriolis_transpose_qd(const double *q, const double *qd, double *out)
 {
     const double x0 = cos(q[1]);
@@ -3420,6 +3564,30 @@ void lwr3_coriolis_transpose_qd_batch(size_t count, const double *q, const doubl
     for (k = 0; k < count; ++k) {
         lwr3_coriolis_transpose_qd(q + k * 7, qd + k * 7, out + k * 7);
     }
+}
+
+int lwr3_coriolis_transpose_qd_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, 7)) {
+        return 2;
+    }
+    lwr3_coriolis_transpose_qd(q, qd, out);
+    return 0;
+}
+
+int lwr3_coriolis_transpose_qd_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 7)) {
+        return 2;
+    }
+    lwr3_coriolis_transpose_qd_batch(count, q, qd, out);
+    return 0;
 }
 
 void lwr3_coriolis_transpose_qd_sweeps(const double *q, const double *qd, double *out)
@@ -3810,6 +3978,30 @@ void lwr3_coriolis_transpose_qd_sweeps_batch(size_t count, const double *q, cons
     for (k = 0; k < count; ++k) {
         lwr3_coriolis_transpose_qd_sweeps(q + k * 7, qd + k * 7, out + k * 7);
     }
+}
+
+int lwr3_coriolis_transpose_qd_sweeps_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, 7)) {
+        return 2;
+    }
+    lwr3_coriolis_transpose_qd_sweeps(q, qd, out);
+    return 0;
+}
+
+int lwr3_coriolis_transpose_qd_sweeps_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 7)) {
+        return 2;
+    }
+    lwr3_coriolis_transpose_qd_sweeps_batch(count, q, qd, out);
+    return 0;
 }
 
 void lwr3_coriolis_transpose_qd_christoffel(const double *q, const double *qd, double *out)
@@ -4921,6 +5113,30 @@ void lwr3_coriolis_transpose_qd_christoffel_batch(size_t count, const double *q,
     }
 }
 
+int lwr3_coriolis_transpose_qd_christoffel_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, 7)) {
+        return 2;
+    }
+    lwr3_coriolis_transpose_qd_christoffel(q, qd, out);
+    return 0;
+}
+
+int lwr3_coriolis_transpose_qd_christoffel_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 7)) {
+        return 2;
+    }
+    lwr3_coriolis_transpose_qd_christoffel_batch(count, q, qd, out);
+    return 0;
+}
+
 void lwr3_momentum(const double *q, const double *qd, double *out)
 {
     const double x0 = 0.0072*qd[0];
@@ -5011,6 +5227,30 @@ void lwr3_momentum_batch(size_t count, const double *q, const double *qd, double
     for (k = 0; k < count; ++k) {
         lwr3_momentum(q + k * 7, qd + k * 7, out + k * 7);
     }
+}
+
+int lwr3_momentum_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, 7)) {
+        return 2;
+    }
+    lwr3_momentum(q, qd, out);
+    return 0;
+}
+
+int lwr3_momentum_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 7)) {
+        return 2;
+    }
+    lwr3_momentum_batch(count, q, qd, out);
+    return 0;
 }
 
 void lwr3_inverse_dynamics(const double *q, const double *qd, const double *qdd, double *out)
@@ -5141,6 +5381,36 @@ void lwr3_inverse_dynamics_batch(size_t count, const double *q, const double *qd
     for (k = 0; k < count; ++k) {
         lwr3_inverse_dynamics(q + k * 7, qd + k * 7, qdd + k * 7, out + k * 7);
     }
+}
+
+int lwr3_inverse_dynamics_checked(const double *q, const double *qd, const double *qdd, double *out)
+{
+    if (!all_finite(q, 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, 7)) {
+        return 2;
+    }
+    if (!all_finite(qdd, 7)) {
+        return 3;
+    }
+    lwr3_inverse_dynamics(q, qd, qdd, out);
+    return 0;
+}
+
+int lwr3_inverse_dynamics_batch_checked(size_t count, const double *q, const double *qd, const double *qdd, double *out)
+{
+    if (!all_finite(q, count * 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 7)) {
+        return 2;
+    }
+    if (!all_finite(qdd, count * 7)) {
+        return 3;
+    }
+    lwr3_inverse_dynamics_batch(count, q, qd, qdd, out);
+    return 0;
 }
 
 void lwr3_passivity_torque(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out)
@@ -5297,6 +5567,42 @@ void lwr3_passivity_torque_batch(size_t count, const double *q, const double *qd
     for (k = 0; k < count; ++k) {
         lwr3_passivity_torque(q + k * 7, qd + k * 7, qd_r + k * 7, qdd_r + k * 7, out + k * 7);
     }
+}
+
+int lwr3_passivity_torque_checked(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out)
+{
+    if (!all_finite(q, 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, 7)) {
+        return 2;
+    }
+    if (!all_finite(qd_r, 7)) {
+        return 3;
+    }
+    if (!all_finite(qdd_r, 7)) {
+        return 4;
+    }
+    lwr3_passivity_torque(q, qd, qd_r, qdd_r, out);
+    return 0;
+}
+
+int lwr3_passivity_torque_batch_checked(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out)
+{
+    if (!all_finite(q, count * 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 7)) {
+        return 2;
+    }
+    if (!all_finite(qd_r, count * 7)) {
+        return 3;
+    }
+    if (!all_finite(qdd_r, count * 7)) {
+        return 4;
+    }
+    lwr3_passivity_torque_batch(count, q, qd, qd_r, qdd_r, out);
+    return 0;
 }
 
 void lwr3_passivity_torque_christoffel(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out)
@@ -6485,6 +6791,42 @@ void lwr3_passivity_torque_christoffel_batch(size_t count, const double *q, cons
     }
 }
 
+int lwr3_passivity_torque_christoffel_checked(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out)
+{
+    if (!all_finite(q, 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, 7)) {
+        return 2;
+    }
+    if (!all_finite(qd_r, 7)) {
+        return 3;
+    }
+    if (!all_finite(qdd_r, 7)) {
+        return 4;
+    }
+    lwr3_passivity_torque_christoffel(q, qd, qd_r, qdd_r, out);
+    return 0;
+}
+
+int lwr3_passivity_torque_christoffel_batch_checked(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out)
+{
+    if (!all_finite(q, count * 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 7)) {
+        return 2;
+    }
+    if (!all_finite(qd_r, count * 7)) {
+        return 3;
+    }
+    if (!all_finite(qdd_r, count * 7)) {
+        return 4;
+    }
+    lwr3_passivity_torque_christoffel_batch(count, q, qd, qd_r, qdd_r, out);
+    return 0;
+}
+
 void lwr3_observer_terms(const double *q, const double *qd, double *out)
 {
     const double x0 = 0.0072*qd[0];
@@ -6831,6 +7173,30 @@ void lwr3_observer_terms_batch(size_t count, const double *q, const double *qd, 
     for (k = 0; k < count; ++k) {
         lwr3_observer_terms(q + k * 7, qd + k * 7, out + k * 14);
     }
+}
+
+int lwr3_observer_terms_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, 7)) {
+        return 2;
+    }
+    lwr3_observer_terms(q, qd, out);
+    return 0;
+}
+
+int lwr3_observer_terms_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 7)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 7)) {
+        return 2;
+    }
+    lwr3_observer_terms_batch(count, q, qd, out);
+    return 0;
 }
 
 int lwr3_momentum_observer_init(lwr3_momentum_observer *obs, const double *gains, double dt, const double *thresholds, int sampled_torque)

@@ -28,6 +28,7 @@ __all__ = [
     "State",
     "Reference",
     "check_output",
+    "compiled_cases",
     "numeric_cases",
     "pinocchio_cases",
     "toolbox_cases",
@@ -245,6 +246,37 @@ def numeric_cases(robot: Robot) -> list[Case]:
             lambda s: (d.rnea, (robot, s.q, s.qd, s.qdd_r)),
         ),
     ]
+
+
+# --- symne.compile ---------------------------------------------------------------------
+
+
+def compiled_cases(robot: Robot) -> list[Case] | list[CaseResult]:
+    """The methods of ``symne.compile(robot)`` (generated C through cffi), or skipped results saying why."""
+    names = [
+        ("coriolis_matrix", "symne.compile(robot).coriolis_matrix", "NE* C*, N sweeps (C)", "ne_star"),
+        (
+            "coriolis_transpose_qd",
+            "symne.compile(robot).coriolis_transpose_qd",
+            "O(N): Mdot qd - c (C)",
+            None,
+        ),
+        ("passivity_torque", "symne.compile(robot).passivity_torque", "NE*, one sweep (C)", "ne_star"),
+        ("inverse_dynamics", "symne.compile(robot).rnea", "NE, one sweep (C)", None),
+    ]
+    from ..compiled import CompileError, compile
+
+    try:
+        dyn = compile(robot, fallback=False)
+    except CompileError as exc:
+        return [skipped(g, f, r, "symne.compile", str(exc)) for g, f, r, _ in names]
+    calls = {
+        "coriolis_matrix": lambda s: (dyn.coriolis_matrix, (s.q, s.qd)),
+        "coriolis_transpose_qd": lambda s: (dyn.coriolis_transpose_qd, (s.q, s.qd)),
+        "passivity_torque": lambda s: (dyn.passivity_torque, (s.q, s.qd, s.qd_r, s.qdd_r)),
+        "inverse_dynamics": lambda s: (dyn.rnea, (s.q, s.qd, s.qdd_r)),
+    }
+    return [Case(g, f, r, "symne.compile", calls[g], fact) for g, f, r, fact in names]
 
 
 # --- Pinocchio ------------------------------------------------------------------------

@@ -29,6 +29,7 @@ _COLOURS = {
     "generated NumPy": "tab:olive",
     "generated C from Python": "tab:blue",
     "generated C, C loop": "tab:purple",
+    "symne.compile": "tab:cyan",
     "Pinocchio": "tab:red",
     "Robotics Toolbox": "tab:orange",
 }

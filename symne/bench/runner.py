@@ -26,6 +26,7 @@ from .cases import (
     Reference,
     State,
     check_output,
+    compiled_cases,
     numeric_cases,
     pinocchio_cases,
     toolbox_cases,
@@ -220,6 +221,7 @@ def bench_robot(
         Reference(robot, State.random(n, options.seed + 2).with_reference_equal_to_actual()),
     ]
     cases: list[Case | CaseResult] = list(numeric_cases(robot))
+    cases += compiled_cases(robot)
     if options.libraries:
         cases += pinocchio_cases(robot)
         cases += toolbox_cases(robot)

@@ -39,7 +39,7 @@ def _backend(choice: str, robot):
     """The dynamics backend for ``--backend``, its label, and notes on what was skipped (one line each).
 
     The same in every folder: ``symne.compile`` (cached per user), never a ``generated/`` package
-    of the working folder; one there is named in a note, with why it is not used.
+    of the working folder; a stale one there is named in a note, with why it is not used.
     """
     if choice == "library":
         return None, "library", []
@@ -82,10 +82,11 @@ def _local_package_note(robot) -> str | None:
     except (OSError, SyntaxError, ValueError):
         pass
     if fingerprint == robot.fingerprint():
-        why = "symne.compile is used in every folder"
-    else:
-        why = f"it is stale (model {fingerprint}, this robot is {robot.fingerprint()})"
-    return f"{init.parent} in this folder not used: {why}"
+        return None  # the same code symne.compile runs: nothing to say
+    return (
+        f"{init.parent} in this folder not used: it is stale "
+        f"(model {fingerprint}, this robot is {robot.fingerprint()})"
+    )
 
 
 def _check_plot_target(path: str) -> None:
@@ -198,9 +199,6 @@ def simulate(robot, plot_path, as_json, backend, **options):
         fields[name] = _numbers(fields[name], option, count=3)
     fields["kind"] = fields.pop("scenario")
     dyn, backend_label, notes = _backend(backend, model)
-    if not as_json:
-        for note in notes:
-            click.echo(f"note: {note}", err=True)
     try:
         scenario = Scenario(**fields)
         progress = _progress_bar(scenario) if not as_json and sys.stderr.isatty() else None
@@ -218,6 +216,8 @@ def simulate(robot, plot_path, as_json, backend, **options):
     if as_json:
         click.echo(json.dumps(summary, indent=2))
     else:
+        for note in notes:  # after the run: a mistake in the options gets its one line alone
+            click.echo(f"note: {note}", err=True)
         click.echo(_report(summary, n, _error_unit(model)))
 
 

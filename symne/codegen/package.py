@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import importlib.util
-import sys
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from .. import __version__
 from ..model import Robot
+from ..packages import forget_package, import_package  # noqa: F401 (their home before symne.packages)
 from ..variants import SKEW_CONSISTENT, Variant
 from .output import OutputError, check_output_dir, write_package
 from .render import TARGETS, PackageMeta, identifier, render_package
@@ -168,29 +167,3 @@ def generate_package(
 
 
 __all__ = ["CodegenError", "OutputError", "generate_package", "render_files", "default_out_dir"]
-
-
-def import_package(path, name: str):
-    """Import the generated package in folder ``path`` as the module ``name``.
-
-    For packages outside ``sys.path`` (tests, benchmarks, several robots at
-    once).  On failure nothing of ``name`` is left in ``sys.modules``.
-    """
-    path = Path(path)
-    spec = importlib.util.spec_from_file_location(
-        name, path / "__init__.py", submodule_search_locations=[str(path)]
-    )
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    try:
-        spec.loader.exec_module(module)
-    except BaseException:
-        forget_package(name)
-        raise
-    return module
-
-
-def forget_package(name: str) -> None:
-    """Drop the module ``name`` and its submodules from ``sys.modules``."""
-    for key in [k for k in sys.modules if k == name or k.startswith(name + ".")]:
-        del sys.modules[key]

@@ -153,11 +153,10 @@ def _generate(robot, variant, targets) -> dict[str, str]:
 
 
 def _package(robot, variant, key, directory, temp):
-    from ..codegen.package import forget_package, import_package
-    from ..codegen.render import identifier
+    from ..packages import forget_package, import_package
 
     _entry(robot, variant, key, directory, temp)
-    name = f"_symne_compiled_{identifier(directory.name)}"
+    name = f"_symne_compiled_{directory.parent.name.rsplit('-', 1)[-1]}_{directory.name}"
     forget_package(name)
     package = import_package(directory, name)
     if "c" in key["targets"]:

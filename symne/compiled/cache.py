@@ -13,6 +13,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import shutil
 import tempfile
 from pathlib import Path
@@ -60,7 +61,8 @@ def entry_key(robot, variant) -> dict:
 
 def entry_dir(key: dict) -> Path:
     text = json.dumps(key, sort_keys=True).encode()
-    return cache_root() / "compiled" / f"{key['robot']}-{hashlib.sha256(text).hexdigest()[:16]}"
+    readable = re.sub(r"[^\w.]", "_", key["robot"], flags=re.ASCII)[:40]
+    return cache_root() / "compiled" / f"{readable}-{hashlib.sha256(text).hexdigest()[:16]}"
 
 
 def _hash(path: Path) -> str:

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..dynamics import check_states, not_finite
 from ..variants import SKEW_CONSISTENT, Variant
-from . import routines as R  # noqa: N812
+from . import names as R  # noqa: N812
 
 _F64 = np.dtype(np.float64)
 _ndarray = np.ndarray
@@ -76,7 +76,6 @@ class CompiledDynamics:
         self._engine = _CEngine(package) if reason is None else None
         self.backend = "numpy" if self._engine is None else "c"
         self._calls = {name: self._make(name, package, _arguments(name)) for name in package.FUNCTIONS}
-        self._ne_star = self._make("passivity_torque", package, ("q", "qd", "qd_a", "qdd"))
         if self._engine is not None and self._engine.observer is not None:
             #: The momentum observer's whole step in C (see symne.MomentumObserver).
             self.MomentumObserver = self._engine.observer
@@ -179,7 +178,7 @@ class CompiledDynamics:
     def ne_star(self, q, qd, qd_a, qdd, variant=None, gravity=True):
         """``NE*(q, qd, qd_a, qdd)`` of :attr:`variant`; see :func:`symne.ne_star`."""
         self._variant(variant)
-        tau = self._ne_star(q, qd, qd_a, qdd)
+        tau = self._calls["passivity_torque"](q, qd, qd_a, qdd)
         return tau if gravity else tau - self._calls["gravity_torques"](q)
 
     def passivity_torque(self, q, qd, qd_r, qdd_r, variant=None):
@@ -195,8 +194,8 @@ def _arguments(name) -> tuple[str, ...]:
         return ("q",)
     if name == "inverse_dynamics":
         return ("q", "qd", "qdd")
-    if name == "passivity_torque":
-        return ("q", "qd", "qd_r", "qdd_r")
+    if name == "passivity_torque":  # the library's passivity_torque is its ne_star, and says so
+        return ("q", "qd", "qd_a", "qdd")
     return ("q", "qd")
 
 

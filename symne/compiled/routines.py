@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from ..codegen.routines import CATALOGUE, NE_STAR, RoutineSpec, build_routine, build_routines
 from ..codegen.terms import SymbolicDynamics
-from ..variants import SKEW_CONSISTENT, Variant
+from ..variants import Variant
+from .names import OBSERVER_TERMS, matrix_routine, matrix_variants
 
 #: Catalogue routines compiled as they are (``observer_terms`` too, derived below).
 FROM_CATALOGUE = (
@@ -24,24 +25,6 @@ FROM_CATALOGUE = (
     "inverse_dynamics",
     "passivity_torque",
 )
-OBSERVER_TERMS = "observer_terms"
-
-
-def matrix_variants(variant: Variant) -> tuple[Variant, ...]:
-    """The variants whose ``C*`` a compiled robot carries: its own, the skew-consistent ones, and
-    ``christoffel`` when this symne knows that variant."""
-    chosen = [variant] + [v for v in SKEW_CONSISTENT if v != variant]
-    try:
-        extra = Variant("christoffel")
-    except ValueError:
-        extra = None
-    if extra is not None and extra not in chosen:
-        chosen.append(extra)
-    return tuple(chosen)
-
-
-def matrix_routine(variant) -> str:
-    return f"coriolis_matrix_{variant}"
 
 
 def _matrix_spec(variant) -> RoutineSpec:

@@ -59,7 +59,7 @@ import numpy as np
 
 from ..model import Robot
 from ._args import call_rows, joint_vector, positive_diagonal, positive_number, samples
-from .backends import LibraryDynamics, resolve_backend
+from .backends import AUTO, LibraryDynamics, resolve_backend
 
 __all__ = ["MomentumObserver", "ObserverResult", "Detection"]
 
@@ -193,6 +193,8 @@ class MomentumObserver:
             library_ctqd = ctqd
         else:
             raise ValueError(f"ctqd: expected 'dual', 'sweeps' or a function f(q, qd), got {ctqd!r}")
+        if isinstance(backend, str) and backend == AUTO:  # first: what follows asks the backend what it has
+            backend = resolve_backend(robot, backend, (), ctqd=library_ctqd, variant=variant)
         # p and beta in one call when the backend has it and no ctqd function replaces its C^T qd.
         self._terms = None if callable(ctqd) else getattr(backend, "observer_terms", None)
         if callable(self._terms):

@@ -4,6 +4,18 @@
 
 #include "planar2r_dynamics.h"
 
+/* 1 if all `size` doubles at x are finite, else 0. */
+static int all_finite(const double *x, size_t size)
+{
+    size_t k;
+    for (k = 0; k < size; ++k) {
+        if (!isfinite(x[k])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 void planar2r_mass_matrix(const double *q, double *out)
 {
     const double x0 = sin(q[1]);
@@ -25,6 +37,24 @@ void planar2r_mass_matrix_batch(size_t count, const double *q, double *out)
     for (k = 0; k < count; ++k) {
         planar2r_mass_matrix(q + k * 2, out + k * 4);
     }
+}
+
+int planar2r_mass_matrix_checked(const double *q, double *out)
+{
+    if (!all_finite(q, 2)) {
+        return 1;
+    }
+    planar2r_mass_matrix(q, out);
+    return 0;
+}
+
+int planar2r_mass_matrix_batch_checked(size_t count, const double *q, double *out)
+{
+    if (!all_finite(q, count * 2)) {
+        return 1;
+    }
+    planar2r_mass_matrix_batch(count, q, out);
+    return 0;
 }
 
 void planar2r_gravity_torques(const double *q, double *out)
@@ -52,6 +82,24 @@ void planar2r_gravity_torques_batch(size_t count, const double *q, double *out)
     }
 }
 
+int planar2r_gravity_torques_checked(const double *q, double *out)
+{
+    if (!all_finite(q, 2)) {
+        return 1;
+    }
+    planar2r_gravity_torques(q, out);
+    return 0;
+}
+
+int planar2r_gravity_torques_batch_checked(size_t count, const double *q, double *out)
+{
+    if (!all_finite(q, count * 2)) {
+        return 1;
+    }
+    planar2r_gravity_torques_batch(count, q, out);
+    return 0;
+}
+
 void planar2r_coriolis_vector(const double *q, const double *qd, double *out)
 {
     const double x0 = sin(q[1]);
@@ -74,6 +122,30 @@ void planar2r_coriolis_vector_batch(size_t count, const double *q, const double 
     }
 }
 
+int planar2r_coriolis_vector_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, 2)) {
+        return 2;
+    }
+    planar2r_coriolis_vector(q, qd, out);
+    return 0;
+}
+
+int planar2r_coriolis_vector_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 2)) {
+        return 2;
+    }
+    planar2r_coriolis_vector_batch(count, q, qd, out);
+    return 0;
+}
+
 void planar2r_coriolis_vector_christoffel(const double *q, const double *qd, double *out)
 {
     const double x0 = sin(q[1]);
@@ -92,6 +164,30 @@ void planar2r_coriolis_vector_christoffel_batch(size_t count, const double *q, c
     for (k = 0; k < count; ++k) {
         planar2r_coriolis_vector_christoffel(q + k * 2, qd + k * 2, out + k * 2);
     }
+}
+
+int planar2r_coriolis_vector_christoffel_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, 2)) {
+        return 2;
+    }
+    planar2r_coriolis_vector_christoffel(q, qd, out);
+    return 0;
+}
+
+int planar2r_coriolis_vector_christoffel_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 2)) {
+        return 2;
+    }
+    planar2r_coriolis_vector_christoffel_batch(count, q, qd, out);
+    return 0;
 }
 
 void planar2r_coriolis_matrix_christoffel(const double *q, const double *qd, double *out)
@@ -114,6 +210,30 @@ void planar2r_coriolis_matrix_christoffel_batch(size_t count, const double *q, c
     for (k = 0; k < count; ++k) {
         planar2r_coriolis_matrix_christoffel(q + k * 2, qd + k * 2, out + k * 4);
     }
+}
+
+int planar2r_coriolis_matrix_christoffel_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, 2)) {
+        return 2;
+    }
+    planar2r_coriolis_matrix_christoffel(q, qd, out);
+    return 0;
+}
+
+int planar2r_coriolis_matrix_christoffel_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 2)) {
+        return 2;
+    }
+    planar2r_coriolis_matrix_christoffel_batch(count, q, qd, out);
+    return 0;
 }
 
 void planar2r_coriolis_matrix_ne(const double *q, const double *qd, double *out)
@@ -140,6 +260,30 @@ void planar2r_coriolis_matrix_ne_batch(size_t count, const double *q, const doub
     for (k = 0; k < count; ++k) {
         planar2r_coriolis_matrix_ne(q + k * 2, qd + k * 2, out + k * 4);
     }
+}
+
+int planar2r_coriolis_matrix_ne_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, 2)) {
+        return 2;
+    }
+    planar2r_coriolis_matrix_ne(q, qd, out);
+    return 0;
+}
+
+int planar2r_coriolis_matrix_ne_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 2)) {
+        return 2;
+    }
+    planar2r_coriolis_matrix_ne_batch(count, q, qd, out);
+    return 0;
 }
 
 void planar2r_coriolis_transpose_qd(const double *q, const double *qd, double *out)
@@ -172,6 +316,30 @@ void planar2r_coriolis_transpose_qd_batch(size_t count, const double *q, const d
     }
 }
 
+int planar2r_coriolis_transpose_qd_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, 2)) {
+        return 2;
+    }
+    planar2r_coriolis_transpose_qd(q, qd, out);
+    return 0;
+}
+
+int planar2r_coriolis_transpose_qd_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 2)) {
+        return 2;
+    }
+    planar2r_coriolis_transpose_qd_batch(count, q, qd, out);
+    return 0;
+}
+
 void planar2r_coriolis_transpose_qd_sweeps(const double *q, const double *qd, double *out)
 {
     const double x0 = sin(q[1]);
@@ -196,6 +364,30 @@ void planar2r_coriolis_transpose_qd_sweeps_batch(size_t count, const double *q, 
     }
 }
 
+int planar2r_coriolis_transpose_qd_sweeps_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, 2)) {
+        return 2;
+    }
+    planar2r_coriolis_transpose_qd_sweeps(q, qd, out);
+    return 0;
+}
+
+int planar2r_coriolis_transpose_qd_sweeps_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 2)) {
+        return 2;
+    }
+    planar2r_coriolis_transpose_qd_sweeps_batch(count, q, qd, out);
+    return 0;
+}
+
 void planar2r_coriolis_transpose_qd_christoffel(const double *q, const double *qd, double *out)
 {
     const double x0 = sin(q[1]);
@@ -211,6 +403,30 @@ void planar2r_coriolis_transpose_qd_christoffel_batch(size_t count, const double
     for (k = 0; k < count; ++k) {
         planar2r_coriolis_transpose_qd_christoffel(q + k * 2, qd + k * 2, out + k * 2);
     }
+}
+
+int planar2r_coriolis_transpose_qd_christoffel_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, 2)) {
+        return 2;
+    }
+    planar2r_coriolis_transpose_qd_christoffel(q, qd, out);
+    return 0;
+}
+
+int planar2r_coriolis_transpose_qd_christoffel_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 2)) {
+        return 2;
+    }
+    planar2r_coriolis_transpose_qd_christoffel_batch(count, q, qd, out);
+    return 0;
 }
 
 void planar2r_momentum(const double *q, const double *qd, double *out)
@@ -233,6 +449,30 @@ void planar2r_momentum_batch(size_t count, const double *q, const double *qd, do
     for (k = 0; k < count; ++k) {
         planar2r_momentum(q + k * 2, qd + k * 2, out + k * 2);
     }
+}
+
+int planar2r_momentum_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, 2)) {
+        return 2;
+    }
+    planar2r_momentum(q, qd, out);
+    return 0;
+}
+
+int planar2r_momentum_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 2)) {
+        return 2;
+    }
+    planar2r_momentum_batch(count, q, qd, out);
+    return 0;
 }
 
 void planar2r_inverse_dynamics(const double *q, const double *qd, const double *qdd, double *out)
@@ -262,6 +502,36 @@ void planar2r_inverse_dynamics_batch(size_t count, const double *q, const double
     }
 }
 
+int planar2r_inverse_dynamics_checked(const double *q, const double *qd, const double *qdd, double *out)
+{
+    if (!all_finite(q, 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, 2)) {
+        return 2;
+    }
+    if (!all_finite(qdd, 2)) {
+        return 3;
+    }
+    planar2r_inverse_dynamics(q, qd, qdd, out);
+    return 0;
+}
+
+int planar2r_inverse_dynamics_batch_checked(size_t count, const double *q, const double *qd, const double *qdd, double *out)
+{
+    if (!all_finite(q, count * 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 2)) {
+        return 2;
+    }
+    if (!all_finite(qdd, count * 2)) {
+        return 3;
+    }
+    planar2r_inverse_dynamics_batch(count, q, qd, qdd, out);
+    return 0;
+}
+
 void planar2r_passivity_torque(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out)
 {
     const double x0 = sin(q[1]);
@@ -287,6 +557,42 @@ void planar2r_passivity_torque_batch(size_t count, const double *q, const double
     for (k = 0; k < count; ++k) {
         planar2r_passivity_torque(q + k * 2, qd + k * 2, qd_r + k * 2, qdd_r + k * 2, out + k * 2);
     }
+}
+
+int planar2r_passivity_torque_checked(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out)
+{
+    if (!all_finite(q, 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, 2)) {
+        return 2;
+    }
+    if (!all_finite(qd_r, 2)) {
+        return 3;
+    }
+    if (!all_finite(qdd_r, 2)) {
+        return 4;
+    }
+    planar2r_passivity_torque(q, qd, qd_r, qdd_r, out);
+    return 0;
+}
+
+int planar2r_passivity_torque_batch_checked(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out)
+{
+    if (!all_finite(q, count * 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 2)) {
+        return 2;
+    }
+    if (!all_finite(qd_r, count * 2)) {
+        return 3;
+    }
+    if (!all_finite(qdd_r, count * 2)) {
+        return 4;
+    }
+    planar2r_passivity_torque_batch(count, q, qd, qd_r, qdd_r, out);
+    return 0;
 }
 
 void planar2r_passivity_torque_christoffel(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out)
@@ -322,6 +628,42 @@ void planar2r_passivity_torque_christoffel_batch(size_t count, const double *q, 
     for (k = 0; k < count; ++k) {
         planar2r_passivity_torque_christoffel(q + k * 2, qd + k * 2, qd_r + k * 2, qdd_r + k * 2, out + k * 2);
     }
+}
+
+int planar2r_passivity_torque_christoffel_checked(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out)
+{
+    if (!all_finite(q, 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, 2)) {
+        return 2;
+    }
+    if (!all_finite(qd_r, 2)) {
+        return 3;
+    }
+    if (!all_finite(qdd_r, 2)) {
+        return 4;
+    }
+    planar2r_passivity_torque_christoffel(q, qd, qd_r, qdd_r, out);
+    return 0;
+}
+
+int planar2r_passivity_torque_christoffel_batch_checked(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out)
+{
+    if (!all_finite(q, count * 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 2)) {
+        return 2;
+    }
+    if (!all_finite(qd_r, count * 2)) {
+        return 3;
+    }
+    if (!all_finite(qdd_r, count * 2)) {
+        return 4;
+    }
+    planar2r_passivity_torque_christoffel_batch(count, q, qd, qd_r, qdd_r, out);
+    return 0;
 }
 
 void planar2r_observer_terms(const double *q, const double *qd, double *out)
@@ -370,6 +712,30 @@ void planar2r_observer_terms_batch(size_t count, const double *q, const double *
     for (k = 0; k < count; ++k) {
         planar2r_observer_terms(q + k * 2, qd + k * 2, out + k * 4);
     }
+}
+
+int planar2r_observer_terms_checked(const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, 2)) {
+        return 2;
+    }
+    planar2r_observer_terms(q, qd, out);
+    return 0;
+}
+
+int planar2r_observer_terms_batch_checked(size_t count, const double *q, const double *qd, double *out)
+{
+    if (!all_finite(q, count * 2)) {
+        return 1;
+    }
+    if (!all_finite(qd, count * 2)) {
+        return 2;
+    }
+    planar2r_observer_terms_batch(count, q, qd, out);
+    return 0;
 }
 
 int planar2r_momentum_observer_init(planar2r_momentum_observer *obs, const double *gains, double dt, const double *thresholds, int sampled_torque)

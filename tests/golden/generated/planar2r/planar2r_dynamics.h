@@ -5,6 +5,11 @@
  * function writes its result to `out` (a vector of PLANAR2R_DOF doubles, or a
  * PLANAR2R_DOF x PLANAR2R_DOF matrix, row-major), which must not overlap the
  * arguments.  The _batch forms apply the function to `count` states stored one after another.
+ *
+ * The plain functions do no checking: a NaN or an infinity in an argument flows through to `out`, as in
+ * any real-time code.  Each has a _checked twin (and _batch_checked) that first checks every argument
+ * and returns 0 after computing `out`, or k >= 1 when argument k (counted from 1) holds a NaN or an
+ * infinity, leaving `out` untouched.
  */
 #ifndef PLANAR2R_DYNAMICS_H
 #define PLANAR2R_DYNAMICS_H
@@ -21,71 +26,99 @@ extern "C" {
    Route: closed form; 22 operations.  out: 2 x 2. */
 void planar2r_mass_matrix(const double *q, double *out);
 void planar2r_mass_matrix_batch(size_t count, const double *q, double *out);
+int planar2r_mass_matrix_checked(const double *q, double *out);
+int planar2r_mass_matrix_batch_checked(size_t count, const double *q, double *out);
 
 /* Gravity torques ``g(q) = NE_g(q, 0, 0)``.
    Route: closed form; 31 operations.  out: 2. */
 void planar2r_gravity_torques(const double *q, double *out);
 void planar2r_gravity_torques_batch(size_t count, const double *q, double *out);
+int planar2r_gravity_torques_checked(const double *q, double *out);
+int planar2r_gravity_torques_batch_checked(size_t count, const double *q, double *out);
 
 /* Coriolis and centrifugal torques ``c(q, qd) = NE_0(q, qd, 0)``, one Newton-Euler sweep.
    Route: NE*; 29 operations.  out: 2. */
 void planar2r_coriolis_vector(const double *q, const double *qd, double *out);
 void planar2r_coriolis_vector_batch(size_t count, const double *q, const double *qd, double *out);
+int planar2r_coriolis_vector_checked(const double *q, const double *qd, double *out);
+int planar2r_coriolis_vector_batch_checked(size_t count, const double *q, const double *qd, double *out);
 
 /* Coriolis and centrifugal torques ``c = C(q, qd) qd`` from the Christoffel-symbol closed form.
    Route: closed form; 19 operations.  out: 2. */
 void planar2r_coriolis_vector_christoffel(const double *q, const double *qd, double *out);
 void planar2r_coriolis_vector_christoffel_batch(size_t count, const double *q, const double *qd, double *out);
+int planar2r_coriolis_vector_christoffel_checked(const double *q, const double *qd, double *out);
+int planar2r_coriolis_vector_christoffel_batch_checked(size_t count, const double *q, const double *qd, double *out);
 
 /* Coriolis matrix ``C(q, qd)`` from the Christoffel symbols of ``M(q)``, in closed form.
    Route: closed form; 16 operations.  out: 2 x 2. */
 void planar2r_coriolis_matrix_christoffel(const double *q, const double *qd, double *out);
 void planar2r_coriolis_matrix_christoffel_batch(size_t count, const double *q, const double *qd, double *out);
+int planar2r_coriolis_matrix_christoffel_checked(const double *q, const double *qd, double *out);
+int planar2r_coriolis_matrix_christoffel_batch_checked(size_t count, const double *q, const double *qd, double *out);
 
 /* Coriolis matrix ``C*(q, qd)`` of the modified Newton-Euler algorithm NE* (paper, eq. 18-19).
    Route: NE*; 35 operations.  out: 2 x 2. */
 void planar2r_coriolis_matrix_ne(const double *q, const double *qd, double *out);
 void planar2r_coriolis_matrix_ne_batch(size_t count, const double *q, const double *qd, double *out);
+int planar2r_coriolis_matrix_ne_checked(const double *q, const double *qd, double *out);
+int planar2r_coriolis_matrix_ne_batch_checked(size_t count, const double *q, const double *qd, double *out);
 
 /* ``C^T(q, qd) qd``, the velocity term of the momentum-observer residual (paper, eq. 6).
    Route: NE*; 52 operations.  out: 2. */
 void planar2r_coriolis_transpose_qd(const double *q, const double *qd, double *out);
 void planar2r_coriolis_transpose_qd_batch(size_t count, const double *q, const double *qd, double *out);
+int planar2r_coriolis_transpose_qd_checked(const double *q, const double *qd, double *out);
+int planar2r_coriolis_transpose_qd_batch_checked(size_t count, const double *q, const double *qd, double *out);
 
 /* ``C^T(q, qd) qd``, the velocity term of the momentum-observer residual (paper, eq. 6).
    Route: NE*; 39 operations.  out: 2. */
 void planar2r_coriolis_transpose_qd_sweeps(const double *q, const double *qd, double *out);
 void planar2r_coriolis_transpose_qd_sweeps_batch(size_t count, const double *q, const double *qd, double *out);
+int planar2r_coriolis_transpose_qd_sweeps_checked(const double *q, const double *qd, double *out);
+int planar2r_coriolis_transpose_qd_sweeps_batch_checked(size_t count, const double *q, const double *qd, double *out);
 
 /* ``C^T(q, qd) qd``, the velocity term of the momentum-observer residual (paper, eq. 6).
    Route: closed form; 14 operations.  out: 2. */
 void planar2r_coriolis_transpose_qd_christoffel(const double *q, const double *qd, double *out);
 void planar2r_coriolis_transpose_qd_christoffel_batch(size_t count, const double *q, const double *qd, double *out);
+int planar2r_coriolis_transpose_qd_christoffel_checked(const double *q, const double *qd, double *out);
+int planar2r_coriolis_transpose_qd_christoffel_batch_checked(size_t count, const double *q, const double *qd, double *out);
 
 /* Generalized momentum ``p = M(q) qd = NE_0(q, 0, qd)`` (paper, eq. 26).
    Route: NE*; 29 operations.  out: 2. */
 void planar2r_momentum(const double *q, const double *qd, double *out);
 void planar2r_momentum_batch(size_t count, const double *q, const double *qd, double *out);
+int planar2r_momentum_checked(const double *q, const double *qd, double *out);
+int planar2r_momentum_batch_checked(size_t count, const double *q, const double *qd, double *out);
 
 /* Inverse dynamics ``M(q) qdd + c(q, qd) + g(q) = NE_g(q, qd, qdd)``.
    Route: NE*; 53 operations.  out: 2. */
 void planar2r_inverse_dynamics(const double *q, const double *qd, const double *qdd, double *out);
 void planar2r_inverse_dynamics_batch(size_t count, const double *q, const double *qd, const double *qdd, double *out);
+int planar2r_inverse_dynamics_checked(const double *q, const double *qd, const double *qdd, double *out);
+int planar2r_inverse_dynamics_batch_checked(size_t count, const double *q, const double *qd, const double *qdd, double *out);
 
 /* Passivity-based control torque ``M qdd_r + C*(q, qd) qd_r + g`` in one NE* sweep (paper, eq. 25).
    Route: NE*; 54 operations.  out: 2. */
 void planar2r_passivity_torque(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 void planar2r_passivity_torque_batch(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
+int planar2r_passivity_torque_checked(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
+int planar2r_passivity_torque_batch_checked(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 
 /* Passivity-based control torque ``M qdd_r + C(q, qd) qd_r + g`` with the Christoffel ``C``.
    Route: closed form; 75 operations.  out: 2. */
 void planar2r_passivity_torque_christoffel(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 void planar2r_passivity_torque_christoffel_batch(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
+int planar2r_passivity_torque_christoffel_checked(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
+int planar2r_passivity_torque_christoffel_batch_checked(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 
 /* The momentum observer's terms ``p = M(q) qd`` and ``beta = C^T(q, qd) qd - g(q)`` in one call.
    Route: NE*; 103 operations.  out: 2 x 2. */
 void planar2r_observer_terms(const double *q, const double *qd, double *out);
 void planar2r_observer_terms_batch(size_t count, const double *q, const double *qd, double *out);
+int planar2r_observer_terms_checked(const double *q, const double *qd, double *out);
+int planar2r_observer_terms_batch_checked(size_t count, const double *q, const double *qd, double *out);
 
 /*
  * The momentum observer (paper, eq. 6) in discrete time, with the discretisation of symne's

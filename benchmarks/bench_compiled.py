@@ -1,0 +1,209 @@
+"""``symne.compile``: build time, single-state calls against Pinocchio, batches, and the observer.
+
+Run from the project root::
+
+    .venv/bin/python benchmarks/bench_compiled.py [--json benchmarks/results/compiled.json]
+
+Measured in one run (issue 11's targets):
+
+* ``symne.compile`` of the dense 7-joint URDF arm ``benchmarks/data/dense7.urdf`` in a new process,
+  with an empty cache (cold: generate, print, compile with gcc) and again (warm: load the build);
+  target < 10 s cold, < 0.5 s warm.
+* one state from Python, on dense7 and lwr3: ``coriolis_transpose_qd``, ``mass_matrix``, ``rnea`` and
+  ``passivity_torque`` of the compiled robot against Pinocchio (``computeCoriolisMatrix(...).T @ qd``,
+  ``crba``, ``rnea``, ``rnea`` at zero velocity plus ``computeCoriolisMatrix(...) @ qd_r``), on the model
+  :func:`symne.interop.pinocchio.to_pinocchio` builds; target: within 2x of Pinocchio.
+* 100 000 states of ``coriolis_transpose_qd`` in one compiled call against a Python loop over
+  Pinocchio; target >= 10x.
+* the momentum observer's batched residual over a 10 s log at 1 kHz with ``backend="auto"``; target
+  >= 4 M samples/s.
+
+Every compiled result is checked against Pinocchio or the numeric API before it is timed.  Single
+calls are the best of several rounds of many calls (the machine is shared); batches the median of a
+few rounds of CPU time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import timeit
+from pathlib import Path
+
+import numpy as np
+
+import symne
+from symne.interop.pinocchio import import_pinocchio, to_pinocchio
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+from bench_coriolis_transpose import machine, pinocchio_loop, relative_error  # noqa: E402
+
+DENSE7 = HERE / "data" / "dense7.urdf"
+TOLERANCE = 1e-10
+
+COMPILE_PROBE = (
+    "import time, sys; t0 = time.perf_counter(); import symne; t1 = time.perf_counter();"
+    "d = symne.compile(sys.argv[1], fallback=False); t2 = time.perf_counter();"
+    "print(t1 - t0, t2 - t1, d.backend)"
+)
+
+
+def compile_times(robot_file: Path) -> dict:
+    """Cold and warm ``symne.compile`` of ``robot_file``, each in a new process on a fresh cache."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "SYMNE_CACHE_DIR": cache}
+        env.pop("SYMNE_BUILD_DIR", None)
+        out = {}
+        for label in ("cold", "warm"):
+            result = subprocess.run(
+                [sys.executable, "-c", COMPILE_PROBE, str(robot_file)],
+                env=env,
+                capture_output=True,
+                text=True,
+                check=True,
+            )
+            imported, compiled, backend = result.stdout.split()
+            assert backend == "c", result.stderr
+            out[label] = {"compile_s": float(compiled), "import_symne_s": float(imported)}
+        return out
+
+
+def best_call(fn, number=2000, rounds=7) -> float:
+    """Seconds per call: the best of ``rounds`` rounds of ``number`` calls."""
+    return min(timeit.repeat(fn, number=number, repeat=rounds)) / number
+
+
+def single_state(robot, dyn, pin) -> dict:
+    model = to_pinocchio(robot)
+    data = model.createData()
+    rng = np.random.default_rng(11)
+    q, qd, qd_r, qdd_r = rng.uniform(-1, 1, size=(4, robot.dof))
+    zero = np.zeros(robot.dof)
+
+    def pin_mass():
+        return pin.crba(model, data, q)
+
+    def pin_passivity():
+        return pin.rnea(model, data, q, zero, qdd_r) + pin.computeCoriolisMatrix(model, data, q, qd) @ qd_r
+
+    cases = {
+        "coriolis_transpose_qd": (
+            lambda: dyn.coriolis_transpose_qd(q, qd),
+            lambda: pin.computeCoriolisMatrix(model, data, q, qd).T @ qd,
+        ),
+        "mass_matrix": (lambda: dyn.mass_matrix(q), pin_mass),
+        "rnea": (lambda: dyn.rnea(q, qd, qdd_r), lambda: pin.rnea(model, data, q, qd, qdd_r)),
+        "passivity_torque": (lambda: dyn.passivity_torque(q, qd, qd_r, qdd_r), pin_passivity),
+    }
+    out = {}
+    for name, (ours, theirs) in cases.items():
+        want = np.array(theirs())
+        if name == "mass_matrix":  # crba fills the upper triangle
+            want = np.triu(want) + np.triu(want, 1).T
+        assert relative_error(ours(), want) < TOLERANCE, name
+        t_ours, t_pin = best_call(ours), best_call(theirs)
+        out[name] = {"symne_compiled_us": 1e6 * t_ours, "pinocchio_us": 1e6 * t_pin, "ratio": t_ours / t_pin}
+    return out
+
+
+def batched(robot, dyn, pin, count: int) -> dict:
+    model = to_pinocchio(robot)
+    data = model.createData()
+    rng = np.random.default_rng(5)
+    q = rng.uniform(-np.pi, np.pi, (count, robot.dof))
+    qd = rng.uniform(-2, 2, (count, robot.dof))
+    ours = dyn.coriolis_transpose_qd(q, qd)
+    theirs = pinocchio_loop(pin, model, data, q, qd)
+    assert relative_error(ours, theirs) < TOLERANCE
+    t_ours = _median_cpu(lambda: dyn.coriolis_transpose_qd(q, qd), 5)
+    t_pin = _median_cpu(lambda: pinocchio_loop(pin, model, data, q, qd), 3)
+    return {"states": count, "symne_compiled_s": t_ours, "pinocchio_loop_s": t_pin, "speedup": t_pin / t_ours}
+
+
+def _median_cpu(fn, rounds: int) -> float:
+    times = []
+    for _ in range(rounds + 1):
+        start = time.process_time()
+        fn()
+        times.append(time.process_time() - start)
+    return float(np.median(times[1:]))
+
+
+def observer(robot) -> dict:
+    from symne.control.scenarios import default_trajectory
+
+    t = 1e-3 * np.arange(10001)
+    q, qd, qdd = default_trajectory(robot, 10.0)(t)
+    u = symne.rnea(robot, q, qd, qdd)
+    obs = symne.MomentumObserver(robot, gains=50.0, dt=1e-3)  # backend="auto"
+    library = symne.MomentumObserver(robot, gains=50.0, dt=1e-3, backend=None)
+    assert relative_error(obs.run(q, qd, u).residual, library.run(q, qd, u).residual) < 1e-8
+
+    def run():
+        obs.reset()
+        obs.run(q, qd, u)
+
+    seconds = _median_cpu(run, 7)
+    return {"samples": len(t), "backend": type(obs.backend).__name__, "samples_per_s": len(t) / seconds}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--states", type=int, default=100_000)
+    parser.add_argument("--json", help="write the results to this file")
+    args = parser.parse_args(argv)
+    pin = import_pinocchio()
+    report = {"machine": machine(), "compile_dense7": compile_times(DENSE7), "robots": {}}
+    for name in ("dense7", "lwr3"):
+        robot = symne.load_robot(str(DENSE7) if name == "dense7" else name)
+        dyn = symne.compile(robot, fallback=False)
+        report["robots"][name] = {
+            "single_state": single_state(robot, dyn, pin),
+            "batched_coriolis_transpose_qd": batched(robot, dyn, pin, args.states),
+        }
+    report["observer_lwr3"] = observer(symne.load_robot("lwr3"))
+    text = render(report)
+    print(text)
+    if args.json:
+        Path(args.json).write_text(json.dumps(report, indent=1) + "\n")
+        Path(args.json).with_suffix(".txt").write_text(text + "\n")
+    return 0
+
+
+def render(report: dict) -> str:
+    m = report["machine"]
+    lines = [
+        f"symne.compile benchmark on {m['machine']}, {m['cpus']} CPUs ({m['processor']}), "
+        f"Python {m['python']}, NumPy {m['numpy']}",
+        "",
+        "compile of benchmarks/data/dense7.urdf, new process:",
+    ]
+    for label, row in report["compile_dense7"].items():
+        lines.append(f"  {label:5s} {row['compile_s']:.2f} s (import symne {row['import_symne_s']:.2f} s)")
+    for name, robot in report["robots"].items():
+        lines += ["", f"{name}, one state from Python     compiled     Pinocchio   ratio"]
+        for call, row in robot["single_state"].items():
+            ours, theirs = row["symne_compiled_us"], row["pinocchio_us"]
+            lines.append(f"  {call:28s} {ours:7.2f} us {theirs:8.2f} us  {row['ratio']:5.2f}x")
+        b = robot["batched_coriolis_transpose_qd"]
+        lines.append(
+            f"  coriolis_transpose_qd, {b['states']} states: compiled {1e3 * b['symne_compiled_s']:.1f} ms, "
+            f"Python loop over Pinocchio {1e3 * b['pinocchio_loop_s']:.0f} ms: {b['speedup']:.0f}x"
+        )
+    o = report["observer_lwr3"]
+    lines += [
+        "",
+        f"observer, batched residual, lwr3, backend='auto' ({o['backend']}): "
+        f"{o['samples_per_s'] / 1e6:.1f} M samples/s over {o['samples']} samples",
+    ]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
