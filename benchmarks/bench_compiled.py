@@ -19,8 +19,8 @@ Measured in one run (issue 11's targets):
   >= 4 M samples/s.
 
 Every compiled result is checked against Pinocchio or the numeric API before it is timed.  Single
-calls are the best of several rounds of many calls (the machine is shared); batches the median of a
-few rounds of CPU time.
+calls are the best of 31 rounds of 1000 calls, ours and Pinocchio's taking turns (the machine is
+shared); batches the median of a few rounds of CPU time.
 """
 
 from __future__ import annotations
@@ -74,9 +74,15 @@ def compile_times(robot_file: Path) -> dict:
         return out
 
 
-def best_call(fn, number=2000, rounds=7) -> float:
-    """Seconds per call: the best of ``rounds`` rounds of ``number`` calls."""
-    return min(timeit.repeat(fn, number=number, repeat=rounds)) / number
+def best_calls(ours, theirs, number=1000, rounds=31) -> tuple[float, float]:
+    """Seconds per call of each: the best of ``rounds`` rounds of ``number`` calls, the two taking turns.
+
+    Taking turns lets a burst of load from the machine's other jobs hit both; the best round is the
+    one least disturbed.
+    """
+    a, b = timeit.Timer(ours), timeit.Timer(theirs)
+    times = [(a.timeit(number), b.timeit(number)) for _ in range(rounds)]
+    return min(t for t, _ in times) / number, min(t for _, t in times) / number
 
 
 def single_state(robot, dyn, pin) -> dict:
@@ -106,8 +112,10 @@ def single_state(robot, dyn, pin) -> dict:
         want = np.array(theirs())
         if name == "mass_matrix":  # crba fills the upper triangle
             want = np.triu(want) + np.triu(want, 1).T
+        if name == "passivity_torque":  # Pinocchio's C is the Christoffel one: C qd_r differs from C* qd_r
+            want = symne.passivity_torque(robot, q, qd, qd_r, qdd_r)
         assert relative_error(ours(), want) < TOLERANCE, name
-        t_ours, t_pin = best_call(ours), best_call(theirs)
+        t_ours, t_pin = best_calls(ours, theirs)
         out[name] = {"symne_compiled_us": 1e6 * t_ours, "pinocchio_us": 1e6 * t_pin, "ratio": t_ours / t_pin}
     return out
 
@@ -159,7 +167,8 @@ def main(argv=None) -> int:
     parser.add_argument("--json", help="write the results to this file")
     args = parser.parse_args(argv)
     pin = import_pinocchio()
-    report = {"machine": machine(), "compile_dense7": compile_times(DENSE7), "robots": {}}
+    report = {"machine": machine(), "load_average_at_start": os.getloadavg()[0]}
+    report.update(compile_dense7=compile_times(DENSE7), robots={})
     for name in ("dense7", "lwr3"):
         robot = symne.load_robot(str(DENSE7) if name == "dense7" else name)
         dyn = symne.compile(robot, fallback=False)
@@ -180,7 +189,8 @@ def render(report: dict) -> str:
     m = report["machine"]
     lines = [
         f"symne.compile benchmark on {m['machine']}, {m['cpus']} CPUs ({m['processor']}), "
-        f"Python {m['python']}, NumPy {m['numpy']}",
+        f"Python {m['python']}, NumPy {m['numpy']}; load average {report['load_average_at_start']:.1f} "
+        "at the start (the machine is shared)",
         "",
         "compile of benchmarks/data/dense7.urdf, new process:",
     ]

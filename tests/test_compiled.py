@@ -305,7 +305,7 @@ def test_generated_build_key_covers_cffi_and_the_compiler(monkeypatch):
 
     package = import_package(ROOT / "tests" / "golden" / "generated" / "planar2r", "_golden_planar2r_key")
     try:
-        import importlib
+        import importlib.util
 
         build = importlib.import_module("_golden_planar2r_key.build")
         key = build._key()
@@ -315,6 +315,14 @@ def test_generated_build_key_covers_cffi_and_the_compiler(monkeypatch):
         monkeypatch.setenv("CC", "/nonexistent/cc")
         assert build._key() != key
         assert "no C compiler" in build._missing()
+        monkeypatch.undo()
+        # Python >= 3.12 without setuptools: cffi cannot compile, and the error says what to install.
+        find_spec = importlib.util.find_spec
+        monkeypatch.setattr(sys, "version_info", (3, 12, 0, "final", 0))
+        monkeypatch.setattr(
+            importlib.util, "find_spec", lambda n, *a: None if n == "setuptools" else find_spec(n, *a)
+        )
+        assert build._missing().startswith("setuptools is not installed")
     finally:
         forget_package(package.__name__)
 
@@ -326,3 +334,13 @@ def test_compile_without_cache_builds_in_a_temporary_directory():
     assert not str(dyn.path).startswith(str(store.cache_root()))
     q = np.array([0.1, 0.2])
     assert close(dyn.gravity_torques(q), symne.gravity_torques(dyn.robot, q))
+
+
+def test_auto_leaves_robots_beyond_twelve_joints_to_the_library():
+    from symne.bench.chains import random_dh_robot
+    from symne.control.backends import LibraryDynamics
+
+    robot = random_dh_robot(13)
+    with pytest.warns(CompileWarning, match="13 joints: not compiled automatically beyond 12"):
+        obs = symne.MomentumObserver(robot, gains=1.0, dt=1e-3)
+    assert isinstance(obs.backend, LibraryDynamics)

@@ -25,7 +25,6 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import __version__
 from ..codegen import forget_package, import_package
 from ..model import Robot
 from .c_loop import OVERHEAD, CLoopCase, CLoopUnavailableError, compiler, run_c_loop
@@ -141,18 +140,7 @@ def _write_package(robot: Robot, out_dir: Path, routines: list[str], cse: bool) 
 
     dynamics = SymbolicDynamics(robot, "0001")
     built = build_routines(dynamics, cse=cse, names=routines)
-    meta = PackageMeta(
-        version=__version__,
-        robot=robot.name,
-        robot_argument=robot.name,
-        fingerprint=robot.fingerprint(),
-        dof=robot.dof,
-        joint_types=robot.joint_types,
-        variant="0001",
-        cse=cse,
-        targets=TARGETS,
-    )
-    return write_package(render_package(meta, built), out_dir)
+    return write_package(render_package(PackageMeta.of(robot, "0001", cse, TARGETS), built), out_dir)
 
 
 @contextlib.contextmanager

@@ -48,6 +48,23 @@ class PackageMeta:
     cse: bool
     targets: tuple[str, ...]
 
+    @classmethod
+    def of(cls, robot, variant, cse: bool, targets, argument: str | None = None) -> PackageMeta:
+        """The metadata of a package for ``robot`` (``argument``: how ``codegen.check`` reloads it)."""
+        from .. import __version__
+
+        return cls(
+            version=__version__,
+            robot=robot.name,
+            robot_argument=robot.name if argument is None else argument,
+            fingerprint=robot.fingerprint(),
+            dof=robot.dof,
+            joint_types=robot.joint_types,
+            variant=str(variant),
+            cse=bool(cse),
+            targets=tuple(targets),
+        )
+
     @property
     def prefix(self) -> str:
         """The robot's name as a C and Python identifier (prefix of every C symbol)."""

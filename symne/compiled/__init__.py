@@ -134,22 +134,10 @@ def _entry(robot, variant, key, directory, temp):
 
 
 def _generate(robot, variant, targets) -> dict[str, str]:
-    from .. import __version__
     from ..codegen.render import PackageMeta, render_package
     from . import routines
 
-    meta = PackageMeta(
-        version=__version__,
-        robot=robot.name,
-        robot_argument=robot.name,
-        fingerprint=robot.fingerprint(),
-        dof=robot.dof,
-        joint_types=robot.joint_types,
-        variant=str(variant),
-        cse=True,
-        targets=tuple(targets),
-    )
-    return render_package(meta, routines.derive(robot, variant))
+    return render_package(PackageMeta.of(robot, variant, True, targets), routines.derive(robot, variant))
 
 
 def _package(robot, variant, key, directory, temp):

@@ -51,6 +51,9 @@ BACKEND_FUNCTIONS = (
 
 
 AUTO = "auto"
+#: ``backend="auto"`` compiles robots up to this many joints (``C*`` alone is N sweeps over N joints, so a
+#: cold compile grows fast from its seconds at 7; ``symne bench`` generates code up to the same N).
+AUTO_MAX_DOF = 12
 
 
 class LibraryDynamics:
@@ -110,6 +113,9 @@ def auto_backend(robot: Robot, ctqd: str = "dual", variant: str = "0001"):
             "library",
             ["ctqd='sweeps' asks for the library"],
         )
+    if robot.dof > AUTO_MAX_DOF:
+        note = f"{robot.dof} joints: not compiled automatically beyond {AUTO_MAX_DOF} (symne.compile does it)"
+        return LibraryDynamics(robot, ctqd=ctqd, variant=variant), "library", [note]
     skipped = []
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", CompileWarning)
