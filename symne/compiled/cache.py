@@ -22,7 +22,7 @@ from .. import __version__
 
 MANIFEST = "MANIFEST.json"
 _SYMNE = Path(__file__).resolve().parent.parent
-_TEMPLATES = _SYMNE.parent / "templates" if (_SYMNE.parent / "templates").is_dir() else _SYMNE / "templates"
+_TEMPLATES = _SYMNE / "templates"  # where symne.codegen.render reads them (a link to the top level)
 
 
 class CacheError(Exception):
