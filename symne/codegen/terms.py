@@ -122,18 +122,6 @@ class SymbolicDynamics:
         columns = [self.sweep(qd, self._unit(j), None) for j in range(self.n)]
         return [[columns[j][i] for j in range(self.n)] for i in range(self.n)]
 
-    def mass_matrix_derivative(self) -> list[list[se.Basic]]:
-        """``Mdot = dM/dt`` along ``qd``: column ``j`` is the eps part of ``NE_0(q, 0, e_j)`` on duals."""
-        n = self.n
-        columns = [
-            [
-                expr(None if x is None else eps_part(x))
-                for x in ne_star_sweep(self._dual_links, None, None, self._unit(j))
-            ]
-            for j in range(n)
-        ]
-        return [[columns[j][i] for j in range(n)] for i in range(n)]
-
     def momentum(self) -> list[se.Basic]:
         """``p = M(q) qd = NE_0(q, 0, qd)`` (paper, eq. 26)."""
         return self.sweep(None, None, self.symbols["qd"])

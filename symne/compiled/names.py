@@ -21,4 +21,5 @@ def matrix_variants(variant: Variant) -> tuple[Variant, ...]:
 
 
 def matrix_routine(variant) -> str:
-    return f"coriolis_matrix_{variant}"
+    # "_ne_": never the name of the catalogue's closed-form coriolis_matrix_christoffel.
+    return f"coriolis_matrix_ne_{variant}"

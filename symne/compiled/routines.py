@@ -4,7 +4,7 @@ No closed form (Christoffel symbols), so that generating a 7-joint arm takes sec
 of the codegen catalogue keep their names; what the numeric API has beyond them is computed from
 these (``Mdot = C* + C*^T``, NE* without gravity as NE* minus ``g``): each printed routine costs
 about a second of a cold compile.  ``coriolis_matrix`` is one routine per variant,
-``coriolis_matrix_<variant>``, for every variant :func:`matrix_variants` names, so a variant symne
+``coriolis_matrix_ne_<variant>``, for every variant :func:`matrix_variants` names, so a variant symne
 learns is compiled without a change here.
 """
 
