@@ -25,7 +25,6 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import __version__
 from ..codegen import forget_package, import_package
 from ..codegen.render import identifier
 from ..model import Robot
@@ -155,18 +154,7 @@ def _write_package(robot: Robot, out_dir: Path, built: list, cse: bool, targets:
     from ..codegen.output import write_package
     from ..codegen.render import PackageMeta, render_package
 
-    meta = PackageMeta(
-        version=__version__,
-        robot=robot.name,
-        robot_argument=robot.name,
-        fingerprint=robot.fingerprint(),
-        dof=robot.dof,
-        joint_types=robot.joint_types,
-        variant="0001",
-        cse=cse,
-        targets=targets,
-    )
-    return write_package(render_package(meta, built), out_dir)
+    return write_package(render_package(PackageMeta.of(robot, "0001", cse, targets), built), out_dir)
 
 
 @contextlib.contextmanager

@@ -60,7 +60,7 @@ import numpy as np
 from ..errors import ArgumentError, ArgumentTypeError
 from ..model import Robot
 from ._args import call_rows, joint_vector, positive_diagonal, positive_number, samples
-from .backends import LibraryDynamics, resolve_backend
+from .backends import AUTO, LibraryDynamics, resolve_backend
 
 __all__ = ["MomentumObserver", "ObserverResult", "Detection"]
 
@@ -132,7 +132,9 @@ class MomentumObserver:
     backend : object or module, optional
         A dynamics backend with ``observer_terms``, or with ``momentum``,
         ``coriolis_transpose_qd`` and ``gravity_torques`` (e.g.
-        ``generated.lwr3.c_backend``); default: the library.  When it also
+        ``generated.lwr3.c_backend``); ``"auto"`` (default): the robot compiled by
+        ``symne.compile`` (C, else its generated NumPy code), else the library;
+        ``None``: the library.  When it also
         has a compiled ``MomentumObserver`` (the generated C backend does),
         each sample is one call into C.  A callable ``ctqd`` overrides the
         backend's ``C^T qd``, and then only its ``momentum`` and
@@ -168,7 +170,7 @@ class MomentumObserver:
         dt: float,
         thresholds=None,
         ctqd="dual",
-        backend=None,
+        backend="auto",
         torque_input: str = "held",
         variant: str = "0001",
         t0: float = 0.0,
@@ -192,6 +194,8 @@ class MomentumObserver:
             library_ctqd = ctqd
         else:
             raise ArgumentError(f"ctqd: expected 'dual', 'sweeps' or a function f(q, qd), got {ctqd!r}")
+        if isinstance(backend, str) and backend == AUTO:  # first: what follows asks the backend what it has
+            backend = resolve_backend(robot, backend, (), ctqd=library_ctqd, variant=variant)
         # p and beta in one call when the backend has it and no ctqd function replaces its C^T qd.
         self._terms = None if callable(ctqd) else getattr(backend, "observer_terms", None)
         if callable(self._terms):
