@@ -126,7 +126,7 @@ def test_errors_are_the_numeric_apis():
         symne.coriolis_transpose_qd, r, q, q, method="x"
     )
     kind, message = _error(dyn.ne_star, q, q, q, q, variant="0100")
-    assert kind is ValueError and "compiled for NE* variant 0001" in message and "variant='0100'" in message
+    assert issubclass(kind, ValueError) and "compiled for NE* variant 0001" in message and "variant='0100'" in message
 
 
 def test_the_compiled_momentum_observer_and_controller_are_used_by_default():

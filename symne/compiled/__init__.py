@@ -14,7 +14,7 @@ import tempfile
 import warnings
 from pathlib import Path
 
-from ..errors import BuildError
+from ..errors import ArgumentError, ArgumentTypeError, BuildError
 from ..model import Robot
 from ..variants import Variant
 from . import cache as store
@@ -79,7 +79,7 @@ def compile(robot, *, variant="0001", cache=True, fallback=True, target="c") -> 
     robot = _robot(robot)
     variant = Variant(variant)
     if target not in ("c", "numpy"):
-        raise ValueError(f"target: expected 'c' or 'numpy', got {target!r}")
+        raise ArgumentError(f"target: expected 'c' or 'numpy', got {target!r}")
     key = store.entry_key(robot, variant)
     if not cache_enabled(cache):
         scratch = Path(tempfile.mkdtemp(prefix="symne-compile-"))
@@ -95,7 +95,7 @@ def compile(robot, *, variant="0001", cache=True, fallback=True, target="c") -> 
 
 def cache_enabled(value) -> bool:
     if not isinstance(value, bool):
-        raise TypeError(f"cache: expected True or False, got {value!r}")
+        raise ArgumentTypeError(f"cache: expected True or False, got {value!r}")
     return value
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..dynamics import check_states, not_finite
+from ..errors import ArgumentError
 from ..variants import SKEW_CONSISTENT, Variant
 from . import names as R  # noqa: N812
 
@@ -109,7 +110,7 @@ class CompiledDynamics:
         v = Variant(variant)
         if str(v) not in (allowed or (str(self.variant),)):
             have = ", ".join(allowed or (str(self.variant),))
-            raise ValueError(
+            raise ArgumentError(
                 f"variant: this robot was compiled for NE* variant {self.variant} (here: {have}), got {v}; "
                 f"symne.compile(robot, variant={str(v)!r}) compiles it"
             )
@@ -165,7 +166,7 @@ class CompiledDynamics:
                 Variant(variant)  # the library checks it even where it is not used
             return self._calls["coriolis_transpose_qd"](q, qd)
         if method != "sweeps":
-            raise ValueError(f"method: expected 'dual' or 'sweeps', got {method!r}")
+            raise ArgumentError(f"method: expected 'dual' or 'sweeps', got {method!r}")
         # Component i is qd^T C*_i (paper, eq. 28): the N sweeps are the columns of C*.
         c = self._calls[R.matrix_routine(self._variant(variant))](q, qd)
         return np.einsum("...ji,...j->...i", c, np.asarray(qd, dtype=float))
