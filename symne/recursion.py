@@ -62,11 +62,46 @@ class LinkTerms:
     rotor: Scalar = None
 
 
-def _quadratic(w, w_a, r, bit: int):
-    """``w x (w_a x r)`` for bit 0, ``w_a x (w x r)`` for bit 1."""
-    if bit == 0:
+def _quadratic(w, w_a, r, weight, pair, w_dot_w_a):
+    """``w x (w_a x r)`` at weight 0, ``w_a x (w x r)`` at weight 1, their mix in between.
+
+    The mix ``c0 w x (w_a x r) + c1 w_a x (w x r)`` with ``c0 + c1 = 1`` is, by
+    the vector triple product, ``c0 (w.r) w_a + c1 (w_a.r) w - (w.w_a) r``:
+    three dot products (one shared by the link's two terms) instead of four
+    cross products.
+    """
+    if weight == 0:
         return cross(w, cross(w_a, r))
-    return cross(w_a, cross(w, r))
+    if weight == 1:
+        return cross(w_a, cross(w, r))
+    if r is None:
+        return None
+    c0, c1 = pair
+    return vadd(vscale(mul(c0, dot(w, r)), w_a), vscale(mul(c1, dot(w_a, r)), w), vneg(vscale(w_dot_w_a, r)))
+
+
+def _mixed_axis(weight, pair, s0, v0, s1, v1, z):
+    """``s0 (v0 x z)`` at weight 0, ``s1 (v1 x z)`` at weight 1, ``(c0 s0 v0 + c1 s1 v1) x z`` between."""
+    if weight == 0:
+        return vscale(s0, cross(v0, z))
+    if weight == 1:
+        return vscale(s1, cross(v1, z))
+    c0, c1 = pair
+    return cross(vadd(vscale(mul(c0, s0), v0), vscale(mul(c1, s1), v1)), z)
+
+
+def _pairs(v: Variant, constant):
+    """Per bit, the scalars ``(1 - b, b)`` of a fractional weight ``b`` (``None`` for 0 and 1)."""
+    out, made = [], {}
+    for b in v.weights:
+        if b in (0, 1):
+            out.append(None)
+            continue
+        for x in (1 - b, b):
+            if x not in made:
+                made[x] = constant(x)
+        out.append((made[1 - b], made[b]))
+    return out
 
 
 def _at(values, i):
@@ -80,6 +115,7 @@ def ne_star_sweep(
     qdd: Sequence[Scalar] | None,
     variant: Variant | str = "0001",
     base_acceleration: Vector = None,
+    constant=float,
 ) -> list[Scalar]:
     """One sweep of ``NE*(q, qd, qd_a, qdd)``: the joint forces and torques.
 
@@ -90,9 +126,15 @@ def ne_star_sweep(
     qd, qd_a, qdd : sequences of N scalars, or None for zero
         Joint velocity, auxiliary velocity and acceleration.
     variant : Variant or str
-        Which factor of each velocity-quadratic term takes ``qd_a``.
+        Which factor of each velocity-quadratic term takes ``qd_a`` (a bit),
+        or in which proportion (a weight: ``"christoffel"`` has every weight 1/2).
     base_acceleration : vector or None
         Acceleration of the base, ``-g`` to include gravity, ``None`` without.
+    constant : callable
+        Turns an exact :class:`~fractions.Fraction` (a weight such as 1/2)
+        into a scalar of the algebra; used only by weighted variants.  The
+        default ``float`` suits floats and NumPy arrays; exact algebras pass
+        their own (``Fraction``, ``sympy.Rational``, a prime field's inverse of 2).
 
     Returns
     -------
@@ -100,6 +142,7 @@ def ne_star_sweep(
         ``u_i`` for each joint; ``None`` where the result is exactly zero.
     """
     v = Variant(variant)
+    pair = _pairs(v, constant)
     n = len(links)
     omega, omega_a, alpha, acc_com = [None] * n, [None] * n, [None] * n, [None] * n
 
@@ -116,33 +159,28 @@ def ne_star_sweep(
 
         # The term qd_i * (w x z), from the axis z turning with the parent
         # link; bit i1 picks which velocity turns it (AAR' for revolute joints).
-        if v.aar == 0:
-            turning_axis = vscale(qd_i, cross(w_a_prev, z))
-        else:
-            turning_axis = vscale(qd_a_i, cross(w_prev, z))
+        turning_axis = _mixed_axis(v.aar, pair[0], qd_i, w_a_prev, qd_a_i, w_prev, z)
 
         if link.prismatic:
             w, w_a = w_prev, w_a_prev
             # Sliding along a turning axis: 2 qd_i (w x z) splits into the
             # turning-axis term above and w x (qd_i z) from the sliding
             # velocity, whose factors follow bit i2 as in LAR'.
-            if v.origin == 0:
-                sliding = cross(w, vscale(qd_a_i, z))
-            else:
-                sliding = cross(w_a, vscale(qd_i, z))
+            sliding = _mixed_axis(v.origin, pair[1], qd_a_i, w, qd_i, w_a, z)
             linear = vadd(vscale(qdd_i, z), turning_axis, sliding)
         else:
             w = vadd(w_prev, vscale(qd_i, z))
             w_a = vadd(w_a_prev, vscale(qd_a_i, z))
             dw = vadd(dw, vscale(qdd_i, z), turning_axis)
             linear = None
+        w_dot_w_a = dot(w, w_a) if pair[1] or pair[2] else None
 
         # LAR': acceleration of the next joint point P_{i+1}.
         r = link.to_next
-        acc = vadd(acc, linear, cross(dw, r), _quadratic(w, w_a, r, v.origin))
+        acc = vadd(acc, linear, cross(dw, r), _quadratic(w, w_a, r, v.origin, pair[1], w_dot_w_a))
         # LAR: acceleration of the centre of mass.
         rb = link.next_to_com
-        acc_com[i] = vadd(acc, cross(dw, rb), _quadratic(w, w_a, rb, v.com))
+        acc_com[i] = vadd(acc, cross(dw, rb), _quadratic(w, w_a, rb, v.com, pair[2], w_dot_w_a))
         omega[i], omega_a[i], alpha[i] = w, w_a, dw
 
     # Backward recursion: forces and torques, tip to base.
@@ -157,8 +195,12 @@ def ne_star_sweep(
         w, w_a = omega[i], omega_a[i]
         if v.torque == 0:
             gyro = cross(w, matvec(link.inertia, w_a))
-        else:
+        elif v.torque == 1:
             gyro = cross(w_a, matvec(link.inertia, w))
+        else:
+            c0, c1 = pair[3]
+            t0, t1 = cross(w, matvec(link.inertia, w_a)), cross(w_a, matvec(link.inertia, w))
+            gyro = vscale(c0, vadd(t0, t1)) if c0 is c1 else vadd(vscale(c0, t0), vscale(c1, t1))
         # TR: moment about the joint point P_i.
         tau = vadd(
             tau_next,

@@ -25,19 +25,21 @@ from symne.verify.robot_chain import exact_constants
 from symne.verify.world import WorldChain, rigid_body_rule
 
 PAPER = ["0001", "1110"]
-ALL = [str(v) for v in Variant.all()]
+# What passes by default: the paper's two, and the Christoffel variant (every weight 1/2).
+PASSING = [*PAPER, "christoffel"]
+ALL = [str(v) for v in Variant.all()] + ["christoffel"]
 # Variants whose two bits i1, i2 agree: what a chain with parallel angular
 # velocities but a prismatic joint across them still tells apart.
-I1_EQUALS_I2 = [v for v in ALL if v[0] == v[1]]
+I1_EQUALS_I2 = [v for v in ALL[:16] if v[0] == v[1]] + ["christoffel"]
 
 
 # --- the proofs ----------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("joints", ["RR", "RRR", "RRRR", "RRPR", "PRRP", "RPRP"])
-def test_symbolic_proof_only_0001_and_1110(joints):
+def test_symbolic_proof_only_0001_1110_and_christoffel(joints):
     report = verify_variants(joints=joints)
-    assert report.passing == PAPER
+    assert report.passing == PASSING
     assert report.consistent  # symmetric M and Mdot, C* qd = c and NE* = NE, against Lagrange
     assert not report.planar
     for r in report.variants:
@@ -49,10 +51,12 @@ def test_symbolic_proof_only_0001_and_1110(joints):
 
 def test_symbolic_proof_seven_joints_like_the_paper():
     report = verify_variants(dof=7)
-    assert report.passing == PAPER
+    assert report.passing == PASSING
     assert report.tasks == 14 and report.consistent
-    # Neither passing C* is the Christoffel matrix for N >= 3 (the paper's closing remark).
-    assert [report.result(v).equals_christoffel for v in PAPER] == [False, False]
+    # Neither of the paper's C* is the Christoffel matrix for 7 revolute joints; the
+    # weighted variant is (both by torsion and by direct comparison).
+    assert [report.result(v).equals_christoffel for v in PASSING] == [False, False, True]
+    assert [report.result(v).christoffel for v in PASSING] == [False, False, True]
 
 
 def test_two_joints_passing_c_star_is_christoffel():
@@ -74,7 +78,7 @@ def test_superposition_over_links_agrees_with_the_monolithic_problem(joints):
 def test_sympy_backend_agrees_with_flint():
     flint_report = verify_variants(joints="RPR")
     sympy_report = verify_variants(joints="RPR", backend="sympy")
-    assert sympy_report.backend == "sympy" and sympy_report.passing == flint_report.passing == PAPER
+    assert sympy_report.backend == "sympy" and sympy_report.passing == flint_report.passing == PASSING
     assert [r.witness["entry"] if r.witness else None for r in sympy_report.variants] == [
         r.witness["entry"] if r.witness else None for r in flint_report.variants
     ]
@@ -91,18 +95,18 @@ def test_dh_formulation_agrees_with_world_formulation(joints):
 
 @pytest.mark.slow
 def test_dh_formulation_four_joints_symbolic():
-    assert verify_variants(dof=4, formulation="dh").passing == PAPER
+    assert verify_variants(dof=4, formulation="dh").passing == PASSING
 
 
 def test_symbolic_proof_twelve_joints():
     report = verify_variants(dof=12)
-    assert report.passing == PAPER and report.consistent
+    assert report.passing == PASSING and report.consistent
 
 
 @pytest.mark.parametrize("dof", [8, 20, 60])
 def test_exact_engine_larger_chains(dof):
     report = verify_variants(dof=dof, engine="exact")
-    assert report.passing == PAPER and report.consistent
+    assert report.passing == PASSING and report.consistent
     assert report.exact["degree_bound"] == 8  # world formulation: degree 8 whatever N
     assert report.exact["false_pass_bound"] < 1e-15
     assert all(report.result(v).false_pass_bound < 1e-15 for v in PAPER)
@@ -110,9 +114,9 @@ def test_exact_engine_larger_chains(dof):
 
 
 def test_exact_engine_mixed_chain_and_dh():
-    assert verify_variants(joints="RRPRPRR", engine="exact").passing == PAPER
+    assert verify_variants(joints="RRPRPRR", engine="exact").passing == PASSING
     dh = verify_variants(joints="RRPRR", engine="exact", formulation="dh")
-    assert dh.passing == PAPER
+    assert dh.passing == PASSING
     # Circle pairs count twice (t -> ((1 - t^2), 2t) / (1 + t^2)) in the DH bound.
     assert dh.exact["degree_bound"] > 8
 
@@ -121,7 +125,7 @@ def test_quick_mode_and_jobs_give_the_same_verdicts():
     full = verify_variants(dof=4)
     quick = verify_variants(dof=4, exhaustive=False)
     parallel = verify_variants(dof=4, jobs=2)
-    assert quick.passing == parallel.passing == full.passing == PAPER
+    assert quick.passing == parallel.passing == full.passing == PASSING
     assert all(r.c_matches_lagrange and r.ne_matches_lagrange for r in quick.variants)
     assert [r.equals_christoffel for r in parallel.variants] == [r.equals_christoffel for r in full.variants]
     assert not quick.exhaustive and parallel.exhaustive
@@ -135,7 +139,7 @@ def test_planar_chain_is_the_degenerate_case_where_all_pass():
     assert report.planar and report.passing == ALL
     assert "degenerate" in report.summary()
     # The same chain in space is not degenerate.
-    assert verify_variants(dof=3).passing == PAPER
+    assert verify_variants(dof=3).passing == PASSING
 
 
 def test_planar_chain_with_a_sliding_joint_in_the_plane():
@@ -325,7 +329,7 @@ def test_robot_lwr3_exact_and_symbolic():
     exact = verify_variants(robot=lwr3, engine="exact")
     symbolic = verify_variants(robot=lwr3)
     for report in (exact, symbolic):
-        assert report.passing == PAPER and report.consistent and not report.planar
+        assert report.passing == PASSING and report.consistent and not report.planar
         assert report.robot["name"] == "lwr3" and report.robot["exact"]
         assert [report.result(v).equals_christoffel for v in PAPER] == [False, False]
 

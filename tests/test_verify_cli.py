@@ -10,6 +10,8 @@ from symne.cli import main
 
 VARIANT_KEYS = {
     "variant",
+    "torsion_free",
+    "christoffel",
     "skew_consistent",
     "witness",
     "seconds",
@@ -50,10 +52,12 @@ def test_table_and_summary(capsys):
     assert code == 0 and err == ""
     lines = out.splitlines()
     assert lines[0].split()[:2] == ["variant", "skew-consistent"]
-    rows = {line.split()[0]: line.split() for line in lines[2:18]}
-    assert len(rows) == 16 and rows["0001"][1] == "yes" and rows["0000"][1] == "no"
+    rows = {line.split()[0]: line.split() for line in lines[2:19]}
+    assert len(rows) == 17 and rows["0001"][1] == "yes" and rows["0000"][1] == "no"
     assert rows["0000"][2:4] == ["(1,", "1)"]
-    assert "0001, 1110 (2 of 16 variants)" in lines[18] and "N = 3" in lines[18]
+    # The 17th row: the Christoffel variant, skew-consistent and equal to the Christoffel C.
+    assert rows["christoffel"][1] == "yes" and rows["christoffel"][3] == "yes" and rows["0001"][3] == "no"
+    assert "0001, 1110, christoffel (3 of 17 variants)" in lines[19] and "N = 3" in lines[19]
 
 
 def test_json_schema(capsys):
@@ -63,11 +67,17 @@ def test_json_schema(capsys):
     assert set(data) == TOP_KEYS
     assert data["schema"] == "symne-verify/1" and data["dof"] == 4 and data["joints"] == "RRPR"
     assert data["engine"] == "symbolic" and data["formulation"] == "world" and data["backend"] == "flint"
-    assert data["passing"] == ["0001", "1110"] and data["tasks"] == 8 and data["exact"] is None
-    assert [v["variant"] for v in data["variants"]] == [format(k, "04b") for k in range(16)]
+    assert data["passing"] == ["0001", "1110", "christoffel"] and data["tasks"] == 8 and data["exact"] is None
+    assert [v["variant"] for v in data["variants"]] == [format(k, "04b") for k in range(16)] + ["christoffel"]
     for v in data["variants"]:
         assert set(v) == VARIANT_KEYS
         assert v["skew_consistent"] == (v["witness"] is None)
+        assert v["christoffel"] == (v["variant"] == "christoffel") == v["equals_christoffel"]
+        # Torsion is checked where C* is skew-consistent (per link part): undecided or false elsewhere.
+        if v["skew_consistent"]:
+            assert v["torsion_free"] is (v["variant"] == "christoffel")
+        else:
+            assert v["torsion_free"] in (None, False)
         if v["witness"]:
             assert {"entry", "value", "terms", "link", "part"} <= set(v["witness"])
     assert data["common"] == {"mass_matrix_symmetric": True, "mass_matrix_derivative_symmetric": True}
@@ -76,7 +86,7 @@ def test_json_schema(capsys):
 def test_json_exact_engine_states_the_bound(capsys):
     code, out, _ = run(capsys, "--dof", "30", "--engine", "exact", "--trials", "3", "--json")
     data = json.loads(out)
-    assert code == 0 and data["backend"] is None and data["passing"] == ["0001", "1110"]
+    assert code == 0 and data["backend"] is None and data["passing"] == ["0001", "1110", "christoffel"]
     exact = data["exact"]
     assert exact["trials"] == 3 and len(exact["primes"]) == 3 and exact["degree_bound"] == 8
     assert exact["false_pass_bound"] < 1e-24 and "Schwartz-Zippel" in exact["statement"]
@@ -87,13 +97,14 @@ def test_robot_run(capsys):
     code, out, _ = run(capsys, "--robot", "puma560", "--engine", "exact", "--json")
     data = json.loads(out)
     assert code == 0 and data["formulation"] == "robot" and data["robot"]["name"] == "puma560"
-    assert data["passing"] == ["0001", "1110"]
-    assert [v["equals_christoffel"] for v in data["variants"] if v["skew_consistent"]] == [False, False]
+    assert data["passing"] == ["0001", "1110", "christoffel"]
+    assert [v["equals_christoffel"] for v in data["variants"] if v["skew_consistent"]] == [False, False, True]
+    assert [v["christoffel"] for v in data["variants"] if v["skew_consistent"]] == [False, False, True]
 
 
 def test_planar_run_says_degenerate(capsys):
     code, out, _ = run(capsys, "--dof", "3", "--planar")
-    assert code == 0 and "16 of 16 variants" in out and "degenerate" in out
+    assert code == 0 and "17 of 17 variants" in out and "degenerate" in out
 
 
 def test_certificates_written_and_checked(capsys, tmp_path):
@@ -157,4 +168,4 @@ def test_robot_from_a_file(capsys, tmp_path):
     path.write_text(dump_robot(load_robot("stanford")))
     code, out, _ = run(capsys, "--robot", str(path), "--engine", "exact", "--json")
     data = json.loads(out)
-    assert code == 0 and data["joints"] == "RRPRRR" and data["passing"] == ["0001", "1110"]
+    assert code == 0 and data["joints"] == "RRPRRR" and data["passing"] == ["0001", "1110", "christoffel"]

@@ -32,7 +32,9 @@ def _parse_variants(text):
         try:
             out.append(str(Variant(item.strip())))
         except ValueError:
-            raise UserError(f"--variants: expected four bits such as 0001, got {item.strip()!r}") from None
+            raise UserError(
+                f"--variants: expected four bits such as 0001, or christoffel, got {item.strip()!r}"
+            ) from None
     return out
 
 
@@ -103,7 +105,9 @@ def _check_certificate(path: str, as_json: bool) -> int:
     help="Polynomial arithmetic of the symbolic engine.",
 )
 @click.option("--planar", is_flag=True, help="The degenerate planar chain (all revolute axes parallel).")
-@click.option("--variants", "variants_text", metavar="LIST", help="Only these variants, e.g. 0001,1110.")
+@click.option(
+    "--variants", "variants_text", metavar="LIST", help="Only these variants, e.g. 0001,1110,christoffel."
+)
 @click.option("--trials", type=int, default=2, show_default=True, help="Random points (exact engine).")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random points.")
 @click.option("--jobs", type=int, default=1, show_default=True, help="Worker processes.")
@@ -139,7 +143,7 @@ def verify(
     check_certificate,
     no_progress,
 ):
-    """Prove which of the 16 NE* variants give Mdot = C* + C*^T.
+    """Prove which NE* variants (the paper's 16, and christoffel) give Mdot = C* + C*^T.
 
     For a general serial chain (every geometric and inertial parameter free),
     or for a concrete robot (--robot).  Prints a table and a summary; exit

@@ -173,8 +173,8 @@ def skew_entry(robot: ExactRobot, state: dict, variant: str, i: int, j: int) -> 
         return [1 if m == k else None for m in range(n)]
 
     mdot_col = ne_star_sweep(problem.dual_terms(problem.qd), None, None, unit(j - 1))
-    c_col_j = ne_star_sweep(problem.terms, problem.qd, unit(j - 1), None, variant)
-    c_col_i = ne_star_sweep(problem.terms, problem.qd, unit(i - 1), None, variant)
+    c_col_j = ne_star_sweep(problem.terms, problem.qd, unit(j - 1), None, variant, constant=alg.const)
+    c_col_i = ne_star_sweep(problem.terms, problem.qd, unit(i - 1), None, variant, constant=alg.const)
 
     def fraction(x):
         return Fraction(0) if x is None else Fraction(int(x.p), int(x.q)) if hasattr(x, "p") else Fraction(x)

@@ -11,7 +11,16 @@ For a :class:`~symne.verify.problem.Problem` in some algebra:
   ``C = 1/2 (Mdot + A - A^T)``;
 * for each variant, ``C*`` (column ``j`` is ``NE*_0(q, qd, e_j, 0)``) and the
   residuals ``Mdot - C* - C*^T`` (upper triangle), ``C* qd - c``,
-  ``NE*(q, qd, qd, qdd) - (M qdd + c)`` and ``C* - C``.
+  ``NE*(q, qd, qd, qdd) - (M qdd + c)`` and ``C* - C``;
+* for each skew-consistent variant, the torsion residual ``C*(qd) v - C*(v) qd`` with a
+  second free velocity ``v`` (the problem's ``qdd`` variables serve): two
+  sweeps, ``NE*_0(q, qd, v, 0) - NE*_0(q, v, qd, 0)``.  A skew-consistent,
+  torsion-free ``C*`` is the Christoffel one (unique; see docs/verify.md), so
+  this decides ``christoffel`` without the Christoffel matrix, which
+  ``equals_christoffel`` compares with directly.
+
+Weighted variants (``christoffel``) take their exact weights from the
+algebra's :meth:`const`: the symbolic engine then works over the rationals.
 
 Residuals are kept free of the 1/2 (everything doubled), so integer
 polynomials stay integer.  The algebra judges each one: a witness (or
@@ -29,7 +38,7 @@ from ..recursion import ne_star_sweep
 from ..variants import Variant
 
 #: The residuals judged for each variant, in report order.
-VARIANT_CHECKS = ("skew", "c_matches_lagrange", "ne_matches_lagrange", "equals_christoffel")
+VARIANT_CHECKS = ("skew", "c_matches_lagrange", "ne_matches_lagrange", "equals_christoffel", "torsion_free")
 #: The variant-independent residuals.
 COMMON_CHECKS = ("mass_matrix_symmetric", "mass_matrix_derivative_symmetric")
 
@@ -105,8 +114,12 @@ def analyse(problem, alg, variants=None, form=None, lagrange=True, progress=None
     for v in variants:
         t1 = time.perf_counter()
         found = {}
+
+        def sweep(qd_, qd_a, qdd, v=v):
+            return ne_star_sweep(problem.terms, qd_, qd_a, qdd, v, constant=alg.const)
+
         if lagrange:
-            ne = alg.vector(ne_star_sweep(problem.terms, qd, qd, problem.qdd, v))
+            ne = alg.vector(sweep(qd, qd, problem.qdd))
             found["ne_matches_lagrange"] = alg.judge_vector([(2, ne), (-1, two_m_qdd), (-1, two_c)])
             del ne
             # NE* is linear in qdd and in qd_a, so its qdd-free part is
@@ -114,10 +127,10 @@ def analyse(problem, alg, variants=None, form=None, lagrange=True, progress=None
             # otherwise one more sweep tells the two apart.
             found["c_matches_lagrange"] = None
             if found["ne_matches_lagrange"] is not None and alg.kind != "degree":
-                c_star_qd = alg.vector(ne_star_sweep(problem.terms, qd, qd, None, v))
+                c_star_qd = alg.vector(sweep(qd, qd, None))
                 found["c_matches_lagrange"] = alg.judge_vector([(2, c_star_qd), (-1, two_c)])
         if str(v) in form:
-            C = alg.matrix([ne_star_sweep(problem.terms, qd, e, None, v) for e in units])
+            C = alg.matrix([sweep(qd, e, None) for e in units])
             found["skew"] = alg.judge_matrix([(1, Mdot, False), (-1, C, False), (-1, C, True)], upper=True)
             if lagrange:
                 found["c_matches_lagrange"] = found["c_matches_lagrange"] or alg.judge_vector(
@@ -127,6 +140,15 @@ def analyse(problem, alg, variants=None, form=None, lagrange=True, progress=None
                     [(2, C, False), (-1, two_christoffel, False)], describe=False
                 )
             del C
+            # Torsion, C*(qd) v = C*(v) qd with v the free qdd variables: only
+            # where it can make C* the Christoffel C (skew-consistent).
+            if found["skew"] is None or alg.kind == "degree":
+                found["torsion_free"] = alg.judge_vector(
+                    [
+                        (1, alg.vector(sweep(qd, problem.qdd, None))),
+                        (-1, alg.vector(sweep(problem.qdd, qd, None))),
+                    ]
+                )
         out.variants[str(v)] = found
         out.seconds[str(v)] = time.perf_counter() - t1
         if progress:

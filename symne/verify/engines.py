@@ -28,7 +28,7 @@ import time
 import numpy as np
 
 from ..model import Robot
-from ..variants import Variant
+from ..variants import CHRISTOFFEL, Variant
 from .algebras import PolyAlgebra
 from .checks import analyse
 from .degrees import DegreeAlgebra
@@ -40,6 +40,8 @@ from .robot_chain import RobotChain, exact_constants
 from .world import WorldChain, rigid_body_rule
 
 ENGINES = ("symbolic", "exact")
+#: What ``symne verify`` checks by default: the paper's 16 variants, then the Christoffel one.
+DEFAULT_VARIANTS = (*Variant.all(), CHRISTOFFEL)
 FORMULATIONS = ("world", "dh")
 BACKENDS = ("flint", "sympy")
 
@@ -83,7 +85,8 @@ def verify_variants(
     planar : bool
         The degenerate planar chain (world formulation).
     variants : list of str, optional
-        Variants to check (default: all 16).
+        Variants to check (default: :data:`DEFAULT_VARIANTS`, the paper's 16
+        and ``christoffel``).
     trials, seed : int
         Random points of the exact engine (one prime field each) and their seed.
     jobs : int
@@ -114,7 +117,7 @@ def verify_variants(
     chain, formulation, robot_info = _chain(
         dof, joints, robot, engine, formulation, backend, planar, derivative_rule
     )
-    variants = [str(Variant(v)) for v in (variants or Variant.all())]
+    variants = [str(Variant(v)) for v in (variants or DEFAULT_VARIANTS)]
     if not isinstance(jobs, int) or jobs < 1:
         raise ValueError(f"jobs: expected a positive number of worker processes, got {jobs!r}")
     if not isinstance(trials, int) or trials < 1:
@@ -128,7 +131,9 @@ def verify_variants(
             if splitting
             else [(None, "all")]
         )
-        spec = {"engine": "symbolic", "backend": backend, "rational": robot is not None}
+        # A weighted variant's exact 1/2 needs rational coefficients.
+        weighted = any(not Variant(v).is_paper for v in variants)
+        spec = {"engine": "symbolic", "backend": backend, "rational": robot is not None or weighted}
     else:
         problems = [(None, "all")]
         spec = {"engine": "exact", "trials": trials, "seed": seed}
@@ -295,13 +300,17 @@ def _merge(variants, problems, runs) -> list[VariantResult]:
     out = []
     for v in variants:
         witness, seconds = None, 0.0
-        c_ok = ne_ok = True
+        c_ok = ne_ok = torsion_free = True
         christoffel = True
         for key in problems:
             found = runs[key].variants[v]
             seconds += runs[key].seconds[v]
             c_ok &= found.get("c_matches_lagrange") is None
             ne_ok &= found.get("ne_matches_lagrange") is None
+            if "torsion_free" not in found:
+                torsion_free = None if torsion_free is True else torsion_free
+            elif found["torsion_free"] is not None:
+                torsion_free = False
             if "skew" not in found:
                 if christoffel is True:
                     christoffel = None  # not formed here: undecided unless refuted elsewhere
@@ -321,6 +330,7 @@ def _merge(variants, problems, runs) -> list[VariantResult]:
                 c_matches_lagrange=c_ok,
                 ne_matches_lagrange=ne_ok,
                 equals_christoffel=christoffel,
+                torsion_free=torsion_free,
             )
         )
     return out
@@ -329,11 +339,15 @@ def _merge(variants, problems, runs) -> list[VariantResult]:
 def _schwartz_zippel(chain, variants, trials, seed, results):
     """Degree bounds from the same sweeps, and the false-pass bound of each passing variant."""
     alg = DegreeAlgebra(chain.variables())
-    found = analyse(chain.build(alg), alg, variants=variants)
+    # Degrees add under * and take the maximum under +, so a weighted term
+    # c0 t0 + c1 t1 bounds both t0 and t1: the sweeps of one variant with
+    # every weight strictly between 0 and 1 bound every variant's residuals.
+    found = analyse(chain.build(alg), alg, variants=[CHRISTOFFEL])
+    bound = max(alg.schwartz_zippel_degree(x) for x in found.variants[str(CHRISTOFFEL)].values())
     primes = PrimeFieldAlgebra(trials=trials, seed=seed).primes
     worst = 0
     for r in results:
-        d = max(alg.schwartz_zippel_degree(x) for x in found.variants[r.variant].values())
+        d = bound
         worst = max(worst, d)
         if r.skew_consistent:
             # Each trial is an independent point of its own field: a non-zero

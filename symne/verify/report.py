@@ -20,9 +20,14 @@ JSON schema ``symne-verify/1`` (:meth:`VerifyReport.to_dict`)
                  terms?, link?, part?, trial?, prime?}``: a non-zero entry of
                  ``Mdot - C* - C*^T``), ``seconds``, ``c_matches_lagrange``
                  (``C* qd = c``), ``ne_matches_lagrange`` (``NE*(q, qd, qd,
-                 qdd) = M qdd + c``), ``equals_christoffel`` (``C*`` is the
-                 Christoffel-symbol matrix; ``null`` when not decided), and for
-                 the exact engine ``false_pass_bound``
+                 qdd) = M qdd + c``), ``torsion_free`` (``C*(qd) v = C*(v)
+                 qd`` for every ``v``; checked for skew-consistent variants,
+                 ``null`` otherwise), ``christoffel`` (``C*`` is the
+                 Christoffel-symbol ``C``: skew-consistent and torsion-free,
+                 which determine ``C`` uniquely), ``equals_christoffel`` (the
+                 same, by direct comparison with the Christoffel symbols of
+                 ``M``; ``null`` when not decided), and for the exact engine
+                 ``false_pass_bound``
 ``passing``      the skew-consistent variants, e.g. ``["0001", "1110"]``
 ``common``       variant-independent checks: ``mass_matrix_symmetric``,
                  ``mass_matrix_derivative_symmetric`` (bools)
@@ -68,7 +73,13 @@ class VariantResult:
     c_matches_lagrange: bool
     ne_matches_lagrange: bool
     equals_christoffel: bool | None
+    torsion_free: bool | None = None
     false_pass_bound: float | None = None
+
+    @property
+    def christoffel(self) -> bool:
+        """``C*`` is the Christoffel ``C``: skew-consistent and torsion-free (unique; docs/verify.md)."""
+        return bool(self.skew_consistent and self.torsion_free)
 
     def to_dict(self) -> dict:
         out = {
@@ -78,6 +89,8 @@ class VariantResult:
             "seconds": round(self.seconds, 6),
             "c_matches_lagrange": self.c_matches_lagrange,
             "ne_matches_lagrange": self.ne_matches_lagrange,
+            "torsion_free": self.torsion_free,
+            "christoffel": self.christoffel,
             "equals_christoffel": self.equals_christoffel,
         }
         if self.false_pass_bound is not None:
@@ -112,9 +125,11 @@ class VerifyReport:
 
     @property
     def consistent(self) -> bool:
-        """Every sanity check held: symmetric ``M`` and ``Mdot``, ``C* qd = c`` and ``NE* = NE``."""
+        """Every sanity check held: symmetric ``M`` and ``Mdot``, ``C* qd = c``, ``NE* = NE``, and
+        ``christoffel`` (by torsion) agreeing with the direct comparison wherever that was made."""
         return all(self.common.values()) and all(
-            r.c_matches_lagrange and r.ne_matches_lagrange for r in self.variants
+            r.c_matches_lagrange and r.ne_matches_lagrange and r.equals_christoffel in (None, r.christoffel)
+            for r in self.variants
         )
 
     def result(self, variant: str) -> VariantResult:
@@ -153,13 +168,13 @@ class VerifyReport:
     def table(self) -> str:
         """One line per variant: verdict, witness entry, Christoffel, time."""
         names = ("variant", "skew-consistent", "witness (i, j)", "= Christoffel", "seconds")
-        header = "{:<8} {:<16} {:<15} {:<14} {:>8}".format(*names)
+        header = "{:<11} {:<16} {:<15} {:<14} {:>8}".format(*names)
         lines = [header, "-" * len(header)]
         for r in self.variants:
             entry = "-" if r.witness is None else "({}, {})".format(*r.witness["entry"])
-            chris = {True: "yes", False: "no", None: "-"}[r.equals_christoffel]
+            chris = "yes" if r.christoffel else "no"
             verdict = "yes" if r.skew_consistent else "no"
-            lines.append(f"{r.variant:<8} {verdict:<16} {entry:<15} {chris:<14} {r.seconds:>8.3f}")
+            lines.append(f"{r.variant:<11} {verdict:<16} {entry:<15} {chris:<14} {r.seconds:>8.3f}")
         return "\n".join(lines)
 
     def summary(self) -> str:
@@ -186,7 +201,10 @@ class VerifyReport:
                 "rotations exactly orthogonal"
             )
         if not self.consistent:
-            notes.append("WARNING: a sanity check failed (M symmetric, C* qd = c or NE* = NE); see --json")
+            notes.append(
+                "WARNING: a sanity check failed (M symmetric, C* qd = c, NE* = NE or the two Christoffel "
+                "checks agreeing); see --json"
+            )
         return "\n".join(notes)
 
     def _engine_words(self) -> str:
