@@ -31,7 +31,16 @@ from ._common import UserError
     "--variant",
     default="0001",
     show_default=True,
-    help="NE* variant behind coriolis_matrix_ne and passivity_torque (0001 or 1110).",
+    help="NE* variant behind coriolis_matrix_ne and passivity_torque (0001, 1110 or christoffel).",
+)
+@click.option(
+    "--christoffel",
+    "christoffel",
+    type=click.Choice(["recursion", "closed-form"]),
+    default="recursion",
+    show_default=True,
+    help="Route of the *_christoffel functions: NE* with every bit weighted 1/2, or the Lagrangian "
+    "closed form (the paper's comparison, N <= 7).",
 )
 @click.option(
     "--no-cse",
@@ -39,7 +48,7 @@ from ._common import UserError
     help="Write the closed-form functions as raw expanded expressions (the paper's MATLAB setting).",
 )
 @click.option("-q", "--quiet", is_flag=True, help="No progress lines on stderr.")
-def codegen(robot, out_dir, targets, variant, no_cse, quiet):
+def codegen(robot, out_dir, targets, variant, christoffel, no_cse, quiet):
     """Generate the dynamics of ROBOT (a built-in name or a robot file) as NumPy and C code.
 
     The output is a Python package: numpy_backend (NumPy only), a C99 header and
@@ -47,7 +56,10 @@ def codegen(robot, out_dir, targets, variant, no_cse, quiet):
     extension with cffi on first use.  Both backends have the same functions:
     mass_matrix, gravity_torques, coriolis_vector, coriolis_matrix_christoffel,
     coriolis_matrix_ne, coriolis_transpose_qd, momentum, inverse_dynamics,
-    passivity_torque, and the closed-form and paper's-route variants of some.
+    passivity_torque, and the Christoffel and paper's-route variants of some.  The
+    *_christoffel functions come from the recursion with every bit weighted 1/2
+    (any N); --christoffel closed-form derives them from the Christoffel symbols
+    of M instead (the paper's comparison, N <= 7).
     """
     from ..codegen import CodegenError, OutputError, generate_package
 
@@ -59,7 +71,13 @@ def codegen(robot, out_dir, targets, variant, no_cse, quiet):
 
     try:
         path = generate_package(
-            robot, out_dir, targets=targets, variant=variant, cse=not no_cse, progress=progress
+            robot,
+            out_dir,
+            targets=targets,
+            variant=variant,
+            cse=not no_cse,
+            progress=progress,
+            christoffel=christoffel,
         )
     except (CodegenError, OutputError, RobotModelError) as e:
         raise UserError(str(e)) from None

@@ -59,7 +59,11 @@ def check_package(package: Path) -> list[str]:
 
     options = generated_with(package)
     expected = render_files(
-        options["robot"], targets=options["targets"], variant=options["variant"], cse=options["cse"]
+        options["robot"],
+        targets=options["targets"],
+        variant=options["variant"],
+        cse=options["cse"],
+        christoffel=options.get("christoffel", "recursion"),
     )
     expected = {name: text.encode("utf-8") for name, text in expected.items()}
     actual = _files_on_disk(package)
@@ -86,6 +90,8 @@ def regenerate_command(package: Path) -> str:
         parts += ["--variant", options["variant"]]
     if not options["cse"]:
         parts.append("--no-cse")
+    if options.get("christoffel", "recursion") != "recursion":
+        parts += ["--christoffel", options["christoffel"]]
     return " ".join(parts)
 
 

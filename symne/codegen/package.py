@@ -9,10 +9,17 @@ from pathlib import Path
 
 from .. import __version__
 from ..model import Robot
-from ..variants import SKEW_CONSISTENT, Variant
+from ..variants import FACTORIZATIONS, Variant
 from .output import OutputError, check_output_dir, write_package
 from .render import TARGETS, PackageMeta, identifier, render_package
-from .routines import CATALOGUE, NE_STAR, ROUTINE_NAMES, build_routines
+from .routines import (
+    CHRISTOFFEL_ROUTES,
+    CLOSED_FORM_MAX_DOF,
+    NE_STAR,
+    ROUTINE_NAMES,
+    build_routines,
+    catalogue,
+)
 from .terms import SymbolicDynamics
 
 #: ``progress(step, total, label)``, called as each stage starts (steps count from 1).
@@ -43,13 +50,24 @@ def _variant(variant) -> Variant:
         v = Variant(variant)
     except ValueError as e:
         raise CodegenError(str(e)) from None
-    if v not in SKEW_CONSISTENT:
-        allowed = " or ".join(map(str, SKEW_CONSISTENT))
+    if v not in FACTORIZATIONS:
+        allowed = ", ".join(map(str, FACTORIZATIONS))
         raise CodegenError(
             f"variant: expected a skew-consistent variant ({allowed}), got {v}: "
             "the generated C* and passivity torque rely on Mdot = C* + C*^T"
         )
     return v
+
+
+def _christoffel(route, robot: Robot) -> str:
+    if route not in CHRISTOFFEL_ROUTES:
+        raise CodegenError(f"christoffel: expected one of {', '.join(CHRISTOFFEL_ROUTES)}, got {route!r}")
+    if route == "closed-form" and robot.dof > CLOSED_FORM_MAX_DOF:
+        raise CodegenError(
+            f"christoffel: the closed form is the paper's comparison route, offered up to "
+            f"N = {CLOSED_FORM_MAX_DOF}; {robot.name} has {robot.dof} joints (use the default, recursion)"
+        )
+    return route
 
 
 def _robot(robot) -> tuple[Robot, str]:
@@ -72,16 +90,20 @@ def render_files(
     variant="0001",
     cse: bool = True,
     progress: Progress | None = None,
+    christoffel: str = "recursion",
 ) -> dict[str, str]:
     """The files of the package for ``robot``, in memory: relative file name -> text."""
     robot, argument = _robot(robot)
     targets, variant = _targets(targets), _variant(variant)
-    return _render(robot, argument, targets, variant, cse, progress)[0]
+    christoffel = _christoffel(christoffel, robot)
+    return _render(robot, argument, targets, variant, cse, progress, christoffel=christoffel)[0]
 
 
-def _render(robot, argument, targets, variant, cse, progress, extra_steps=0):
+def _render(robot, argument, targets, variant, cse, progress, extra_steps=0, christoffel="recursion"):
     """Derive and print; ``progress`` sees every stage, plus ``extra_steps`` the caller will report."""
-    total = 1 + 2 * len(ROUTINE_NAMES) + 1 + extra_steps
+    specs = catalogue(christoffel)
+    derived = sum(1 for spec in specs if not spec.alias)
+    total = 1 + derived + len(ROUTINE_NAMES) + 1 + extra_steps
     step = 0
 
     def stage(label):
@@ -92,13 +114,13 @@ def _render(robot, argument, targets, variant, cse, progress, extra_steps=0):
 
     stage(f"symbolic NE* terms of {robot.name} ({robot.dof} joints)")
     dynamics = SymbolicDynamics(robot, variant)
-    routes = {spec.name: spec.route for spec in CATALOGUE}
+    routes = {spec.name: spec.route for spec in specs}
 
     def derive(name):
         how = "CSE" if cse or routes[name] == NE_STAR else "expanded, no CSE"
         stage(f"derive {name} ({routes[name]}, {how})")
 
-    routines = build_routines(dynamics, cse=cse, progress=derive)
+    routines = build_routines(dynamics, cse=cse, progress=derive, christoffel=christoffel)
     meta = PackageMeta(
         version=__version__,
         robot=robot.name,
@@ -109,6 +131,7 @@ def _render(robot, argument, targets, variant, cse, progress, extra_steps=0):
         variant=str(variant),
         cse=bool(cse),
         targets=targets,
+        christoffel=christoffel,
     )
     files = render_package(meta, routines, progress=stage)
     return files, stage
@@ -121,6 +144,7 @@ def generate_package(
     variant="0001",
     cse: bool = True,
     progress: Progress | None = None,
+    christoffel: str = "recursion",
 ) -> Path:
     """Generate the standalone NumPy and C code of a robot's dynamics as a Python package.
 
@@ -134,7 +158,7 @@ def generate_package(
     targets : iterable of {"numpy", "c"}, or a comma-separated str
     variant : str
         The NE* variant behind ``coriolis_matrix_ne`` and ``passivity_torque``;
-        one of the skew-consistent ``"0001"`` and ``"1110"``.
+        one of the skew-consistent ``"0001"``, ``"1110"`` and ``"christoffel"``.
     cse : bool
         Eliminate common subexpressions (default).  ``False`` writes the
         closed-form (Lagrangian) functions as raw expanded expressions, the
@@ -143,6 +167,10 @@ def generate_package(
         they would be the same expanded expressions again.
     progress : callable, optional
         ``progress(step, total, label)`` as each stage starts.
+    christoffel : {"recursion", "closed-form"}
+        Route of the ``*_christoffel`` routines: NE* with every bit weighted
+        1/2 (default, any N), or the Lagrangian closed form from the
+        Christoffel symbols of ``M`` (the paper's comparison, N <= 7).
 
     Returns
     -------
@@ -160,9 +188,12 @@ def generate_package(
     """
     targets, variant = _targets(targets), _variant(variant)
     robot, argument = _robot(robot)
+    christoffel = _christoffel(christoffel, robot)
     out_dir = Path(out_dir) if out_dir is not None else default_out_dir(robot)
     check_output_dir(out_dir)  # before the expensive part
-    files, stage = _render(robot, argument, targets, variant, cse, progress, extra_steps=1)
+    files, stage = _render(
+        robot, argument, targets, variant, cse, progress, extra_steps=1, christoffel=christoffel
+    )
     stage(f"write {out_dir}")
     return write_package(files, out_dir)
 

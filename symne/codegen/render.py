@@ -47,6 +47,7 @@ class PackageMeta:
     variant: str
     cse: bool
     targets: tuple[str, ...]
+    christoffel: str = "recursion"  # route of the *_christoffel routines
 
     @property
     def prefix(self) -> str:
@@ -120,6 +121,10 @@ def _view(routine: Routine, meta: PackageMeta) -> dict:
         "summary": spec.summary,
         "description": spec.description,
         "route": spec.route,
+        # A routine computing the same function as another calls it instead of repeating its code.
+        "alias": spec.alias,
+        "alias_c_name": f"{meta.prefix}_{spec.alias}" if spec.alias else None,
+        "variant": spec.variant or meta.variant,
         "arguments": [{"name": a, "description": argument_description(a)} for a in spec.arguments],
         "argument_names": list(spec.arguments),
         "unused_arguments": [a for a in spec.arguments if a not in routine.used_arguments],

@@ -8,6 +8,7 @@ both backends share; :func:`build_routines` derives them for one robot.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -15,12 +16,19 @@ from dataclasses import dataclass
 import symengine as se
 import sympy
 
+from ..variants import CHRISTOFFEL
 from .christoffel import christoffel_matrix
 from .expressions import count_ops, to_sympy
 from .terms import ARGUMENTS, SymbolicDynamics, matvec, transpose
 
 CLOSED_FORM = "closed form"
 NE_STAR = "NE*"
+#: Where the ``*_christoffel`` routines come from: the recursion with every
+#: weight 1/2 (default), or the Lagrangian closed form (the paper's comparison).
+CHRISTOFFEL_ROUTES = ("recursion", "closed-form")
+#: The closed form's derivation grows fast with N (79 s of CPU for a dense
+#: random 7R chain): it is offered up to the paper's N = 7.
+CLOSED_FORM_MAX_DOF = 7
 
 
 @dataclass(frozen=True)
@@ -41,6 +49,8 @@ class RoutineSpec:
     output: str
     output_description: str
     route: str
+    alias: str | None = None  # the routine computing the same function, which this one calls
+    variant: str | None = None  # the NE* variant, if not the package's
 
 
 @dataclass(frozen=True)
@@ -79,8 +89,10 @@ class Routine:
         return self.spec.name
 
 
-def _spec(name, summary, description, arguments, output, output_description, route):
-    return RoutineSpec(name, summary, description, tuple(arguments), output, output_description, route)
+def _spec(name, summary, description, arguments, output, output_description, route, alias=None, variant=None):
+    return RoutineSpec(
+        name, summary, description, tuple(arguments), output, output_description, route, alias, variant
+    )
 
 
 _CT_QD = "``C^T(q, qd) qd``, the velocity term of the momentum-observer residual (paper, eq. 6)."
@@ -221,6 +233,68 @@ CATALOGUE: tuple[RoutineSpec, ...] = (
     ),
 )
 
+_SAME = "the same function for every factorization with ``Mdot = C + C^T``, generated once"
+
+#: The ``*_christoffel`` routines derived by the recursion (``christoffel="recursion"``).
+BY_RECURSION = {
+    spec.name: spec
+    for spec in (
+        _spec(
+            "coriolis_vector_christoffel",
+            "Coriolis and centrifugal torques ``c = C(q, qd) qd`` with the Christoffel ``C``.",
+            f"``c`` is {_SAME}: this calls ``coriolis_vector``.",
+            ["q", "qd"],
+            "vector",
+            "c(q, qd)",
+            NE_STAR,
+            alias="coriolis_vector",
+        ),
+        _spec(
+            "coriolis_matrix_christoffel",
+            "Coriolis matrix ``C(q, qd)`` of the Christoffel symbols of ``M(q)``, by the NE* recursion.",
+            "Column j is ``NE*_0(q, qd, e_j, 0)`` with every bit weighted 1/2 (variant ``christoffel``, "
+            "the average of 0001 and 1110), N sweeps: skew-consistent and torsion-free, hence equal to "
+            "``C_ij = sum_k 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) qd_k`` (proved by symne verify).",
+            ["q", "qd"],
+            "matrix",
+            "C(q, qd)",
+            NE_STAR,
+            variant=str(CHRISTOFFEL),
+        ),
+        _spec(
+            "coriolis_transpose_qd_christoffel",
+            _CT_QD,
+            f"``C^T qd = Mdot qd - c`` is {_SAME}: this calls ``coriolis_transpose_qd``.",
+            ["q", "qd"],
+            "vector",
+            "C^T(q, qd) qd",
+            NE_STAR,
+            alias="coriolis_transpose_qd",
+        ),
+        _spec(
+            "passivity_torque_christoffel",
+            "Passivity-based control torque ``M qdd_r + C(q, qd) qd_r + g`` with the Christoffel ``C``.",
+            "``NE*_g(q, qd, qd_r, qdd_r)`` with every bit weighted 1/2 (variant ``christoffel``), one "
+            "sweep; torsion-free, the choice of Wensing and Slotine (2023).",
+            ["q", "qd", "qd_r", "qdd_r"],
+            "vector",
+            "joint torques",
+            NE_STAR,
+            variant=str(CHRISTOFFEL),
+        ),
+    )
+}
+
+
+def catalogue(christoffel: str = "recursion") -> tuple[RoutineSpec, ...]:
+    """:data:`CATALOGUE` with the ``*_christoffel`` routines from ``christoffel``'s route."""
+    if christoffel not in CHRISTOFFEL_ROUTES:
+        raise ValueError(f"christoffel: expected one of {', '.join(CHRISTOFFEL_ROUTES)}, got {christoffel!r}")
+    if christoffel == "closed-form":
+        return CATALOGUE
+    return tuple(BY_RECURSION.get(spec.name, spec) for spec in CATALOGUE)
+
+
 #: Shape of one output of each kind of routine, for N joints.
 OUTPUT_SHAPES = {"vector": lambda n: (n,), "matrix": lambda n: (n, n), "pair": lambda n: (2, n)}
 
@@ -235,8 +309,9 @@ def argument_description(name: str) -> str:
 class _Derivation:
     """The symbolic terms of one robot, each derived at most once."""
 
-    def __init__(self, dynamics: SymbolicDynamics):
+    def __init__(self, dynamics: SymbolicDynamics, christoffel: str = "recursion"):
         self.dyn = dynamics
+        self.by_recursion = christoffel == "recursion"
         self._cache: dict[str, object] = {}
 
     def get(self, key: str, make: Callable[[], object]):
@@ -261,6 +336,13 @@ class _Derivation:
         """The output entries of routine ``name``, row-major."""
         s, dyn = self.dyn.symbols, self.dyn
         flat = lambda m: [x for row in m for x in row]  # noqa: E731
+        if self.by_recursion and name in BY_RECURSION:
+            spec = BY_RECURSION[name]
+            if spec.alias:
+                return self.outputs(spec.alias)
+            if name == "coriolis_matrix_christoffel":
+                return self.get("C_chr", lambda: flat(dyn.coriolis_matrix(variant=CHRISTOFFEL)))
+            return dyn.passivity_torque(variant=CHRISTOFFEL)
         make = {
             "mass_matrix": lambda: flat(self.mass_matrix),
             "gravity_torques": lambda: self.gravity,
@@ -381,19 +463,41 @@ def build_routine(spec: RoutineSpec, outputs: Sequence[se.Basic], n: int, cse: b
     )
 
 
+def _alias(spec: RoutineSpec, target: Routine) -> Routine:
+    """A routine that calls ``target``: no code of its own, ``target``'s operation counts."""
+    return dataclasses.replace(target, spec=spec, temporaries=(), results=())
+
+
 def build_routines(
-    dynamics: SymbolicDynamics, cse: bool = True, names: Sequence[str] = ROUTINE_NAMES, progress=None
+    dynamics: SymbolicDynamics,
+    cse: bool = True,
+    names: Sequence[str] = ROUTINE_NAMES,
+    progress=None,
+    christoffel: str = "recursion",
 ) -> list[Routine]:
     """Derive every routine of ``names`` for the robot of ``dynamics``.
 
     ``progress``, if given, is called with each routine's name before it is built.
+    ``christoffel`` chooses the route of the ``*_christoffel`` routines
+    (:data:`CHRISTOFFEL_ROUTES`); a routine that computes the same function as
+    another in the package (an alias) calls it, and its target is built too.
     """
-    derivation = _Derivation(dynamics)
-    by_name = {spec.name: spec for spec in CATALOGUE}
-    routines = []
+    derivation = _Derivation(dynamics, christoffel)
+    by_name = {spec.name: spec for spec in catalogue(christoffel)}
+    built: dict[str, Routine] = {}
+
+    def build(name):
+        if name not in built:
+            spec = by_name[name]
+            if spec.alias:
+                built[name] = _alias(spec, build(spec.alias))
+            else:
+                if progress is not None:
+                    progress(name)
+                built[name] = build_routine(spec, derivation.outputs(name), dynamics.n, cse)
+        return built[name]
+
     for name in names:
-        if progress is not None:
-            progress(name)
-        spec = by_name[name]
-        routines.append(build_routine(spec, derivation.outputs(name), dynamics.n, cse))
-    return routines
+        build(name)
+    # In catalogue order; an alias's target is part of the package.
+    return [built[spec.name] for spec in catalogue(christoffel) if spec.name in built]

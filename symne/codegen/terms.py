@@ -27,6 +27,12 @@ from ..variants import Variant
 
 ZERO = se.Integer(0)
 
+
+def exact_constant(x) -> se.Basic:
+    """An exact :class:`~fractions.Fraction` (a variant's weight, such as 1/2) as a symengine number."""
+    return se.Rational(x.numerator, x.denominator)
+
+
 #: The joint-space vectors a generated routine can take, and what they mean.
 ARGUMENTS = {
     "q": "joint positions",
@@ -91,6 +97,7 @@ class SymbolicDynamics:
             qdd,
             self.variant if variant is None else variant,
             self._gravity if gravity else None,
+            constant=exact_constant,
         )
         return [expr(x) for x in u]
 
@@ -116,10 +123,13 @@ class SymbolicDynamics:
         qd = self.symbols["qd"]
         return self.sweep(qd, qd, None)
 
-    def coriolis_matrix(self) -> list[list[se.Basic]]:
-        """``C*(q, qd)``, column ``j`` = ``NE*_0(q, qd, e_j, 0)``: N sweeps (paper, eq. 18)."""
+    def coriolis_matrix(self, variant: Variant | str | None = None) -> list[list[se.Basic]]:
+        """``C*(q, qd)``, column ``j`` = ``NE*_0(q, qd, e_j, 0)``: N sweeps (paper, eq. 18).
+
+        ``variant`` overrides the package's (``"christoffel"``: the Christoffel ``C``).
+        """
         qd = self.symbols["qd"]
-        columns = [self.sweep(qd, self._unit(j), None) for j in range(self.n)]
+        columns = [self.sweep(qd, self._unit(j), None, variant=variant) for j in range(self.n)]
         return [[columns[j][i] for j in range(self.n)] for i in range(self.n)]
 
     def momentum(self) -> list[se.Basic]:
@@ -131,10 +141,10 @@ class SymbolicDynamics:
         qd = self.symbols["qd"]
         return self.sweep(qd, qd, self.symbols["qdd"], gravity=True)
 
-    def passivity_torque(self) -> list[se.Basic]:
+    def passivity_torque(self, variant: Variant | str | None = None) -> list[se.Basic]:
         """``M qdd_r + C*(q, qd) qd_r + g = NE*_g(q, qd, qd_r, qdd_r)``, one sweep (paper, eq. 25)."""
         s = self.symbols
-        return self.sweep(s["qd"], s["qd_r"], s["qdd_r"], gravity=True)
+        return self.sweep(s["qd"], s["qd_r"], s["qdd_r"], gravity=True, variant=variant)
 
     def coriolis_transpose_qd_dual(self) -> list[se.Basic]:
         """``C^T qd = Mdot qd - c``, the O(N) route: two sweeps, one of them on dual numbers.
