@@ -221,7 +221,10 @@ def _run_cli(capsys, *args):
         (["no_such_robot"], "no_such_robot"),
         (["planar2r", "--target", "numpy,fortran"], "unknown target 'fortran': expected numpy or c"),
         (["planar2r", "--target", ","], "expected at least one of numpy, c"),
-        (["planar2r", "--variant", "0100"], "expected a skew-consistent variant (0001 or 1110), got 0100"),
+        (
+            ["planar2r", "--variant", "0100"],
+            "expected a skew-consistent variant (0001, 1110, christoffel), got 0100",
+        ),
         (["planar2r", "--variant", "12"], "expected four bits"),
     ],
 )

@@ -195,9 +195,9 @@ def test_batches_broadcast_and_bad_shapes_are_one_line(lwr3):
 def test_raw_closed_form_agrees_and_imports(tmp_path):
     """``--no-cse``: expanded closed forms, still correct, still importable (long sums are split)."""
     robot = random_robot(np.random.default_rng(11), 3)
-    out = generate_package(robot, tmp_path / "raw", targets=("numpy",), cse=False)
+    out = generate_package(robot, tmp_path / "raw", targets=("numpy",), cse=False, christoffel="closed-form")
     package = import_package(out, "_codegen_test_raw3")
-    assert not package.GENERATED_WITH["cse"]
+    assert not package.GENERATED_WITH["cse"] and package.GENERATED_WITH["christoffel"] == "closed-form"
     refs = references(robot)
     for name, spec in ((s.name, s) for s in CATALOGUE):
         counts = package.OPERATION_COUNTS[name]
@@ -208,6 +208,46 @@ def test_raw_closed_form_agrees_and_imports(tmp_path):
         args, want = refs[name]
         # Expanded sums cancel more: a looser, still tight, tolerance.
         assert rel_err(getattr(package.numpy_backend, name)(*args), want) < 1e-11, name
+
+
+@pytest.mark.parametrize("christoffel", ["recursion", "closed-form"])
+def test_both_christoffel_derivations_agree_with_the_numeric_api(christoffel, tmp_path):
+    """The ``*_christoffel`` routines by the recursion (every weight 1/2) and by the closed form:
+    NumPy and C against the numeric API and the independent Christoffel reference, 1000 states."""
+    robot = random_robot(np.random.default_rng(23), 4)
+    out = generate_package(robot, tmp_path / christoffel, christoffel=christoffel)
+    package = import_package(out, f"_codegen_test_chr_{christoffel.replace('-', '_')}")
+    routes = {name: package.OPERATION_COUNTS[name]["route"] for name in package.FUNCTIONS}
+    assert routes["coriolis_matrix_christoffel"] == ("NE*" if christoffel == "recursion" else "closed form")
+    check_backend(package.numpy_backend, robot)
+    if CC is None:
+        pytest.skip("no C compiler")
+    check_backend(package.c_backend, robot)
+    q, qd = references(robot)["coriolis_matrix_christoffel"][0]
+    np.testing.assert_allclose(
+        package.c_backend.coriolis_matrix_christoffel(q, qd),
+        symne.coriolis_matrix(robot, q, qd, variant="christoffel"),
+        rtol=1e-12,
+        atol=1e-12,
+    )
+
+
+def test_christoffel_routines_that_are_the_same_function_are_generated_once(lwr3):
+    """``C^T qd`` and ``c`` are the same for every factorization: their Christoffel names call them."""
+    package, _ = lwr3
+    text = Path(package.__file__).with_name("numpy_backend.py").read_text()
+    assert "return coriolis_transpose_qd(q, qd)" in text and "return coriolis_vector(q, qd)" in text
+    c_source = next(Path(package.__file__).parent.glob("*_dynamics.c")).read_text()
+    assert "lwr3_coriolis_transpose_qd(q, qd, out);" in c_source
+
+
+def test_closed_form_is_capped_at_the_papers_size():
+    from symne.codegen import CodegenError
+
+    with pytest.raises(CodegenError, match="closed form.*N = 7"):
+        generate_package(random_robot(np.random.default_rng(1), 8), "/nonexistent", christoffel="closed-form")
+    with pytest.raises(CodegenError, match="christoffel: expected"):
+        generate_package("lwr3", "/nonexistent", christoffel="lagrange")
 
 
 # --- the C code on its own -----------------------------------------------------------

@@ -24,7 +24,7 @@ def _random_case(rng, robot):
     return (q, qd, q_d, qd_d, qdd_d), gains
 
 
-@pytest.mark.parametrize("variant", ["0001", "1110"])
+@pytest.mark.parametrize("variant", ["0001", "1110", "christoffel"])
 @pytest.mark.parametrize("seed", [1, 2, 3])
 def test_eq25_torque_equals_the_law_built_from_matrices(variant, seed):
     rng = np.random.default_rng(seed)
@@ -74,7 +74,7 @@ def test_passivity_predicts_the_lyapunov_rate_exactly_for_skew_consistent_varian
     rng = np.random.default_rng(100 + seed)
     robot = random_robot(rng, 5, prismatic=False)
     state, (kp, kd, lam) = _random_case(rng, robot)
-    for variant in ("0001", "1110"):
+    for variant in ("0001", "1110", "christoffel"):
         ctrl = PassivityController(robot, kp, kd, lam, variant=variant)
         actual = _lyapunov_rate_in_closed_loop(robot, ctrl, state)
         predicted = ctrl.lyapunov_rate(*state)

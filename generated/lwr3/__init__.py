@@ -46,16 +46,16 @@ OPERATION_COUNTS = {
     "mass_matrix": {"before_cse": 84479, "after_cse": 661, "route": "closed form"},
     "gravity_torques": {"before_cse": 18967, "after_cse": 154, "route": "closed form"},
     "coriolis_vector": {"before_cse": 331761, "after_cse": 388, "route": "NE*"},
-    "coriolis_vector_christoffel": {"before_cse": 947470, "after_cse": 3603, "route": "closed form"},
-    "coriolis_matrix_christoffel": {"before_cse": 947379, "after_cse": 3552, "route": "closed form"},
+    "coriolis_vector_christoffel": {"before_cse": 331761, "after_cse": 388, "route": "NE*"},
+    "coriolis_matrix_christoffel": {"before_cse": 1054707, "after_cse": 1695, "route": "NE*"},
     "coriolis_matrix_ne": {"before_cse": 683761, "after_cse": 1575, "route": "NE*"},
     "coriolis_transpose_qd": {"before_cse": 803173, "after_cse": 933, "route": "NE*"},
     "coriolis_transpose_qd_sweeps": {"before_cse": 683829, "after_cse": 1641, "route": "NE*"},
-    "coriolis_transpose_qd_christoffel": {"before_cse": 947470, "after_cse": 3603, "route": "closed form"},
+    "coriolis_transpose_qd_christoffel": {"before_cse": 803173, "after_cse": 933, "route": "NE*"},
     "momentum": {"before_cse": 66355, "after_cse": 255, "route": "NE*"},
     "inverse_dynamics": {"before_cse": 379831, "after_cse": 424, "route": "NE*"},
     "passivity_torque": {"before_cse": 449702, "after_cse": 525, "route": "NE*"},
-    "passivity_torque_christoffel": {"before_cse": 1050994, "after_cse": 3905, "route": "closed form"},
+    "passivity_torque_christoffel": {"before_cse": 774190, "after_cse": 576, "route": "NE*"},
     "observer_terms": {"before_cse": 888498, "after_cse": 1094, "route": "NE*"},
 }
 #: How this package was generated; ``python -m symne.codegen.check`` regenerates from it.
@@ -65,6 +65,7 @@ GENERATED_WITH = {
     "targets": ("numpy", "c"),
     "variant": "0001",
     "cse": True,
+    "christoffel": "recursion",
 }
 _BACKENDS = ("numpy_backend", "c_backend")
 

@@ -22,16 +22,16 @@ OPERATION_COUNTS = {
     "mass_matrix": {"before_cse": 84479, "after_cse": 661},
     "gravity_torques": {"before_cse": 18967, "after_cse": 154},
     "coriolis_vector": {"before_cse": 331761, "after_cse": 388},
-    "coriolis_vector_christoffel": {"before_cse": 947470, "after_cse": 3603},
-    "coriolis_matrix_christoffel": {"before_cse": 947379, "after_cse": 3552},
+    "coriolis_vector_christoffel": {"before_cse": 331761, "after_cse": 388},
+    "coriolis_matrix_christoffel": {"before_cse": 1054707, "after_cse": 1695},
     "coriolis_matrix_ne": {"before_cse": 683761, "after_cse": 1575},
     "coriolis_transpose_qd": {"before_cse": 803173, "after_cse": 933},
     "coriolis_transpose_qd_sweeps": {"before_cse": 683829, "after_cse": 1641},
-    "coriolis_transpose_qd_christoffel": {"before_cse": 947470, "after_cse": 3603},
+    "coriolis_transpose_qd_christoffel": {"before_cse": 803173, "after_cse": 933},
     "momentum": {"before_cse": 66355, "after_cse": 255},
     "inverse_dynamics": {"before_cse": 379831, "after_cse": 424},
     "passivity_torque": {"before_cse": 449702, "after_cse": 525},
-    "passivity_torque_christoffel": {"before_cse": 1050994, "after_cse": 3905},
+    "passivity_torque_christoffel": {"before_cse": 774190, "after_cse": 576},
     "observer_terms": {"before_cse": 888498, "after_cse": 1094},
 }
 
@@ -153,11 +153,12 @@ def coriolis_vector(q, qd):
 
 
 def coriolis_vector_christoffel(q, qd):
-    """Coriolis and centrifugal torques ``c = C(q, qd) qd`` from the Christoffel-symbol closed form.
+    """Coriolis and centrifugal torques ``c = C(q, qd) qd`` with the Christoffel ``C``.
 
-    Equal to ``coriolis_vector``; the Lagrangian route, for comparison.
+    ``c`` is the same function for every factorization with ``Mdot = C + C^T``, generated once: this
+    calls ``coriolis_vector``.
 
-    Route: closed form; 3603 operations (947470 written out in full).
+    Route: calls ``coriolis_vector``; 388 operations (331761 written out in full).
 
     Parameters
     ----------
@@ -189,12 +190,13 @@ def coriolis_vector_christoffel(q, qd):
 
 
 def coriolis_matrix_christoffel(q, qd):
-    """Coriolis matrix ``C(q, qd)`` from the Christoffel symbols of ``M(q)``, in closed form.
+    """Coriolis matrix ``C(q, qd)`` of the Christoffel symbols of ``M(q)``, by the NE* recursion.
 
-    ``C_ij = sum_k 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) qd_k``; ``Mdot = C + C^T``. In general
-    it differs from ``coriolis_matrix_ne``; ``C qd`` and ``C^T qd`` agree.
+    Column j is ``NE*_0(q, qd, e_j, 0)`` with every bit weighted 1/2 (variant ``christoffel``, the
+    average of 0001 and 1110), N sweeps: skew-consistent and torsion-free, hence equal to
+    ``C_ij = sum_k 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) qd_k`` (proved by symne verify).
 
-    Route: closed form; 3552 operations (947379 written out in full).
+    Route: NE*, variant christoffel; 1695 operations (1054707 written out in full).
 
     Parameters
     ----------
@@ -338,9 +340,10 @@ def coriolis_transpose_qd_sweeps(q, qd):
 def coriolis_transpose_qd_christoffel(q, qd):
     """``C^T(q, qd) qd``, the velocity term of the momentum-observer residual (paper, eq. 6).
 
-    From the Christoffel-symbol closed form ``C(q, qd)``, for comparison.
+    ``C^T qd = Mdot qd - c`` is the same function for every factorization with ``Mdot = C + C^T``,
+    generated once: this calls ``coriolis_transpose_qd``.
 
-    Route: closed form; 3603 operations (947470 written out in full).
+    Route: calls ``coriolis_transpose_qd``; 933 operations (803173 written out in full).
 
     Parameters
     ----------
@@ -490,10 +493,10 @@ def passivity_torque(q, qd, qd_r, qdd_r):
 def passivity_torque_christoffel(q, qd, qd_r, qdd_r):
     """Passivity-based control torque ``M qdd_r + C(q, qd) qd_r + g`` with the Christoffel ``C``.
 
-    The Lagrangian route to eq. (8), for comparison; it differs from ``passivity_torque`` wherever
-    ``C`` differs from ``C*``.
+    ``NE*_g(q, qd, qd_r, qdd_r)`` with every bit weighted 1/2 (variant ``christoffel``), one sweep;
+    torsion-free, the choice of Wensing and Slotine (2023).
 
-    Route: closed form; 3905 operations (1050994 written out in full).
+    Route: NE*, variant christoffel; 576 operations (774190 written out in full).
 
     Parameters
     ----------

@@ -32,13 +32,13 @@ void lwr3_gravity_torques_batch(size_t count, const double *q, double *out);
 void lwr3_coriolis_vector(const double *q, const double *qd, double *out);
 void lwr3_coriolis_vector_batch(size_t count, const double *q, const double *qd, double *out);
 
-/* Coriolis and centrifugal torques ``c = C(q, qd) qd`` from the Christoffel-symbol closed form.
-   Route: closed form; 3603 operations.  out: 7. */
+/* Coriolis and centrifugal torques ``c = C(q, qd) qd`` with the Christoffel ``C``.
+   Route: NE*; 388 operations.  out: 7. */
 void lwr3_coriolis_vector_christoffel(const double *q, const double *qd, double *out);
 void lwr3_coriolis_vector_christoffel_batch(size_t count, const double *q, const double *qd, double *out);
 
-/* Coriolis matrix ``C(q, qd)`` from the Christoffel symbols of ``M(q)``, in closed form.
-   Route: closed form; 3552 operations.  out: 7 x 7. */
+/* Coriolis matrix ``C(q, qd)`` of the Christoffel symbols of ``M(q)``, by the NE* recursion.
+   Route: NE*; 1695 operations.  out: 7 x 7. */
 void lwr3_coriolis_matrix_christoffel(const double *q, const double *qd, double *out);
 void lwr3_coriolis_matrix_christoffel_batch(size_t count, const double *q, const double *qd, double *out);
 
@@ -58,7 +58,7 @@ void lwr3_coriolis_transpose_qd_sweeps(const double *q, const double *qd, double
 void lwr3_coriolis_transpose_qd_sweeps_batch(size_t count, const double *q, const double *qd, double *out);
 
 /* ``C^T(q, qd) qd``, the velocity term of the momentum-observer residual (paper, eq. 6).
-   Route: closed form; 3603 operations.  out: 7. */
+   Route: NE*; 933 operations.  out: 7. */
 void lwr3_coriolis_transpose_qd_christoffel(const double *q, const double *qd, double *out);
 void lwr3_coriolis_transpose_qd_christoffel_batch(size_t count, const double *q, const double *qd, double *out);
 
@@ -78,7 +78,7 @@ void lwr3_passivity_torque(const double *q, const double *qd, const double *qd_r
 void lwr3_passivity_torque_batch(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 
 /* Passivity-based control torque ``M qdd_r + C(q, qd) qd_r + g`` with the Christoffel ``C``.
-   Route: closed form; 3905 operations.  out: 7. */
+   Route: NE*; 576 operations.  out: 7. */
 void lwr3_passivity_torque_christoffel(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 void lwr3_passivity_torque_christoffel_batch(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 

@@ -83,6 +83,10 @@ class LibraryDynamics:
     def passivity_torque(self, q, qd, qd_r, qdd_r):
         return dynamics.ne_star(self.robot, q, qd, qd_r, qdd_r, variant=self.variant, gravity=True)
 
+    def passivity_torque_christoffel(self, q, qd, qd_r, qdd_r):
+        """The passivity torque with the Christoffel ``C``, as generated packages name it."""
+        return dynamics.ne_star(self.robot, q, qd, qd_r, qdd_r, variant="christoffel", gravity=True)
+
 
 def resolve_backend(robot: Robot, backend, needs, ctqd: str = "dual", variant: str = "0001"):
     """The backend to use: ``backend`` itself once checked, or the library's.

@@ -6,7 +6,9 @@
 The model part is one sweep of the modified Newton-Euler algorithm,
 ``NE*_g(q, qd, qd_r, qdd_r)`` (eq. 25): O(N), with no matrix formed.  ``C``
 must satisfy ``Mdot = C + C^T`` for the law to be passive, which holds for
-the variants ``0001`` and ``1110``.
+the variants ``0001``, ``1110`` and ``christoffel`` (every bit weighted 1/2:
+the Christoffel-symbol ``C``, torsion-free, the choice Wensing and Slotine
+(2023) recommend since the closed loop then does not twist trajectories).
 
 With ``s = qd_r - qd = e_dot + Lambda e`` the closed loop is
 ``M s_dot + C s + K_P e + K_D e_dot = 0``, and for diagonal positive gains
@@ -24,7 +26,7 @@ import numpy as np
 
 from .. import dynamics
 from ..model import Robot
-from ..variants import Variant
+from ..variants import CHRISTOFFEL, Variant
 from ._args import positive_diagonal
 from .backends import resolve_backend
 
@@ -40,10 +42,12 @@ class PassivityController:
     kp, kd, lam : float or array_like, shape (N,)
         Diagonals of ``K_P``, ``K_D`` and ``Lambda`` (positive).
     variant : str
-        The NE* variant; ``"0001"`` or ``"1110"`` for a passive loop.
+        The NE* variant; ``"0001"``, ``"1110"`` or ``"christoffel"`` for a passive loop.
     backend : object or module, optional
         Anything with ``passivity_torque(q, qd, qd_r, qdd_r)`` (e.g. a
-        generated module); default: :func:`symne.ne_star` with ``gravity=True``.
+        generated module; for ``variant="christoffel"``,
+        ``passivity_torque_christoffel``); default: :func:`symne.ne_star`
+        with ``gravity=True``.
 
     Examples
     --------
@@ -60,7 +64,10 @@ class PassivityController:
         self.kd = positive_diagonal(kd, n, "kd")
         self.lam = positive_diagonal(lam, n, "lam")
         self.variant = str(Variant(variant))
-        self.backend = resolve_backend(robot, backend, ("passivity_torque",), variant=self.variant)
+        # Generated packages name the Christoffel torque apart from their own variant's.
+        name = "passivity_torque_christoffel" if Variant(variant) == CHRISTOFFEL else "passivity_torque"
+        self.backend = resolve_backend(robot, backend, (name,), variant=self.variant)
+        self._passivity_torque = getattr(self.backend, name)
 
     def reference(self, q, qd, q_d, qd_d, qdd_d):
         """``(e, e_dot, qd_r, qdd_r)`` for a state and a desired sample (arrays broadcast)."""
@@ -74,7 +81,7 @@ class PassivityController:
         ``NE*_g(q, qd, qd_r, qdd_r) + K_P e + K_D e_dot``.
         """
         e, e_dot, qd_r, qdd_r = self.reference(q, qd, q_d, qd_d, qdd_d)
-        model = np.asarray(self.backend.passivity_torque(q, qd, qd_r, qdd_r), dtype=float)
+        model = np.asarray(self._passivity_torque(q, qd, qd_r, qdd_r), dtype=float)
         return model + self.kp * e + self.kd * e_dot
 
     def lyapunov(self, q, qd, q_d, qd_d, qdd_d) -> np.ndarray:

@@ -46,16 +46,16 @@ OPERATION_COUNTS = {
     "mass_matrix": {"before_cse": 52, "after_cse": 22, "route": "closed form"},
     "gravity_torques": {"before_cse": 126, "after_cse": 31, "route": "closed form"},
     "coriolis_vector": {"before_cse": 83, "after_cse": 29, "route": "NE*"},
-    "coriolis_vector_christoffel": {"before_cse": 48, "after_cse": 19, "route": "closed form"},
-    "coriolis_matrix_christoffel": {"before_cse": 44, "after_cse": 16, "route": "closed form"},
+    "coriolis_vector_christoffel": {"before_cse": 83, "after_cse": 29, "route": "NE*"},
+    "coriolis_matrix_christoffel": {"before_cse": 87, "after_cse": 35, "route": "NE*"},
     "coriolis_matrix_ne": {"before_cse": 87, "after_cse": 35, "route": "NE*"},
     "coriolis_transpose_qd": {"before_cse": 156, "after_cse": 52, "route": "NE*"},
     "coriolis_transpose_qd_sweeps": {"before_cse": 91, "after_cse": 39, "route": "NE*"},
-    "coriolis_transpose_qd_christoffel": {"before_cse": 18, "after_cse": 14, "route": "closed form"},
+    "coriolis_transpose_qd_christoffel": {"before_cse": 156, "after_cse": 52, "route": "NE*"},
     "momentum": {"before_cse": 77, "after_cse": 29, "route": "NE*"},
     "inverse_dynamics": {"before_cse": 210, "after_cse": 53, "route": "NE*"},
     "passivity_torque": {"before_cse": 214, "after_cse": 54, "route": "NE*"},
-    "passivity_torque_christoffel": {"before_cse": 235, "after_cse": 75, "route": "closed form"},
+    "passivity_torque_christoffel": {"before_cse": 214, "after_cse": 54, "route": "NE*"},
     "observer_terms": {"before_cse": 361, "after_cse": 103, "route": "NE*"},
 }
 #: How this package was generated; ``python -m symne.codegen.check`` regenerates from it.
@@ -65,6 +65,7 @@ GENERATED_WITH = {
     "targets": ("numpy", "c"),
     "variant": "0001",
     "cse": True,
+    "christoffel": "recursion",
 }
 _BACKENDS = ("numpy_backend", "c_backend")
 

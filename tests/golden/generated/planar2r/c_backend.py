@@ -22,16 +22,16 @@ OPERATION_COUNTS = {
     "mass_matrix": {"before_cse": 52, "after_cse": 22},
     "gravity_torques": {"before_cse": 126, "after_cse": 31},
     "coriolis_vector": {"before_cse": 83, "after_cse": 29},
-    "coriolis_vector_christoffel": {"before_cse": 48, "after_cse": 19},
-    "coriolis_matrix_christoffel": {"before_cse": 44, "after_cse": 16},
+    "coriolis_vector_christoffel": {"before_cse": 83, "after_cse": 29},
+    "coriolis_matrix_christoffel": {"before_cse": 87, "after_cse": 35},
     "coriolis_matrix_ne": {"before_cse": 87, "after_cse": 35},
     "coriolis_transpose_qd": {"before_cse": 156, "after_cse": 52},
     "coriolis_transpose_qd_sweeps": {"before_cse": 91, "after_cse": 39},
-    "coriolis_transpose_qd_christoffel": {"before_cse": 18, "after_cse": 14},
+    "coriolis_transpose_qd_christoffel": {"before_cse": 156, "after_cse": 52},
     "momentum": {"before_cse": 77, "after_cse": 29},
     "inverse_dynamics": {"before_cse": 210, "after_cse": 53},
     "passivity_torque": {"before_cse": 214, "after_cse": 54},
-    "passivity_torque_christoffel": {"before_cse": 235, "after_cse": 75},
+    "passivity_torque_christoffel": {"before_cse": 214, "after_cse": 54},
     "observer_terms": {"before_cse": 361, "after_cse": 103},
 }
 
@@ -153,11 +153,12 @@ def coriolis_vector(q, qd):
 
 
 def coriolis_vector_christoffel(q, qd):
-    """Coriolis and centrifugal torques ``c = C(q, qd) qd`` from the Christoffel-symbol closed form.
+    """Coriolis and centrifugal torques ``c = C(q, qd) qd`` with the Christoffel ``C``.
 
-    Equal to ``coriolis_vector``; the Lagrangian route, for comparison.
+    ``c`` is the same function for every factorization with ``Mdot = C + C^T``, generated once: this
+    calls ``coriolis_vector``.
 
-    Route: closed form; 19 operations (48 written out in full).
+    Route: calls ``coriolis_vector``; 29 operations (83 written out in full).
 
     Parameters
     ----------
@@ -189,12 +190,13 @@ def coriolis_vector_christoffel(q, qd):
 
 
 def coriolis_matrix_christoffel(q, qd):
-    """Coriolis matrix ``C(q, qd)`` from the Christoffel symbols of ``M(q)``, in closed form.
+    """Coriolis matrix ``C(q, qd)`` of the Christoffel symbols of ``M(q)``, by the NE* recursion.
 
-    ``C_ij = sum_k 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) qd_k``; ``Mdot = C + C^T``. In general
-    it differs from ``coriolis_matrix_ne``; ``C qd`` and ``C^T qd`` agree.
+    Column j is ``NE*_0(q, qd, e_j, 0)`` with every bit weighted 1/2 (variant ``christoffel``, the
+    average of 0001 and 1110), N sweeps: skew-consistent and torsion-free, hence equal to
+    ``C_ij = sum_k 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) qd_k`` (proved by symne verify).
 
-    Route: closed form; 16 operations (44 written out in full).
+    Route: NE*, variant christoffel; 35 operations (87 written out in full).
 
     Parameters
     ----------
@@ -338,9 +340,10 @@ def coriolis_transpose_qd_sweeps(q, qd):
 def coriolis_transpose_qd_christoffel(q, qd):
     """``C^T(q, qd) qd``, the velocity term of the momentum-observer residual (paper, eq. 6).
 
-    From the Christoffel-symbol closed form ``C(q, qd)``, for comparison.
+    ``C^T qd = Mdot qd - c`` is the same function for every factorization with ``Mdot = C + C^T``,
+    generated once: this calls ``coriolis_transpose_qd``.
 
-    Route: closed form; 14 operations (18 written out in full).
+    Route: calls ``coriolis_transpose_qd``; 52 operations (156 written out in full).
 
     Parameters
     ----------
@@ -490,10 +493,10 @@ def passivity_torque(q, qd, qd_r, qdd_r):
 def passivity_torque_christoffel(q, qd, qd_r, qdd_r):
     """Passivity-based control torque ``M qdd_r + C(q, qd) qd_r + g`` with the Christoffel ``C``.
 
-    The Lagrangian route to eq. (8), for comparison; it differs from ``passivity_torque`` wherever
-    ``C`` differs from ``C*``.
+    ``NE*_g(q, qd, qd_r, qdd_r)`` with every bit weighted 1/2 (variant ``christoffel``), one sweep;
+    torsion-free, the choice of Wensing and Slotine (2023).
 
-    Route: closed form; 75 operations (235 written out in full).
+    Route: NE*, variant christoffel; 54 operations (214 written out in full).
 
     Parameters
     ----------

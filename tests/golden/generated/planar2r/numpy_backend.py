@@ -12,16 +12,16 @@ OPERATION_COUNTS = {
     "mass_matrix": {"before_cse": 52, "after_cse": 22},
     "gravity_torques": {"before_cse": 126, "after_cse": 31},
     "coriolis_vector": {"before_cse": 83, "after_cse": 29},
-    "coriolis_vector_christoffel": {"before_cse": 48, "after_cse": 19},
-    "coriolis_matrix_christoffel": {"before_cse": 44, "after_cse": 16},
+    "coriolis_vector_christoffel": {"before_cse": 83, "after_cse": 29},
+    "coriolis_matrix_christoffel": {"before_cse": 87, "after_cse": 35},
     "coriolis_matrix_ne": {"before_cse": 87, "after_cse": 35},
     "coriolis_transpose_qd": {"before_cse": 156, "after_cse": 52},
     "coriolis_transpose_qd_sweeps": {"before_cse": 91, "after_cse": 39},
-    "coriolis_transpose_qd_christoffel": {"before_cse": 18, "after_cse": 14},
+    "coriolis_transpose_qd_christoffel": {"before_cse": 156, "after_cse": 52},
     "momentum": {"before_cse": 77, "after_cse": 29},
     "inverse_dynamics": {"before_cse": 210, "after_cse": 53},
     "passivity_torque": {"before_cse": 214, "after_cse": 54},
-    "passivity_torque_christoffel": {"before_cse": 235, "after_cse": 75},
+    "passivity_torque_christoffel": {"before_cse": 214, "after_cse": 54},
     "observer_terms": {"before_cse": 361, "after_cse": 103},
 }
 
@@ -133,11 +133,12 @@ def coriolis_vector(q, qd):
 
 
 def coriolis_vector_christoffel(q, qd):
-    """Coriolis and centrifugal torques ``c = C(q, qd) qd`` from the Christoffel-symbol closed form.
+    """Coriolis and centrifugal torques ``c = C(q, qd) qd`` with the Christoffel ``C``.
 
-    Equal to ``coriolis_vector``; the Lagrangian route, for comparison.
+    ``c`` is the same function for every factorization with ``Mdot = C + C^T``, generated once: this
+    calls ``coriolis_vector``.
 
-    Route: closed form; 19 operations (48 written out in full).
+    Route: calls ``coriolis_vector``; 29 operations (83 written out in full).
 
     Parameters
     ----------
@@ -151,27 +152,17 @@ def coriolis_vector_christoffel(q, qd):
     numpy.ndarray, shape (..., 2)
         c(q, qd); the leading axes are the broadcast batch axes of the arguments.
     """
-    q = _state(q, "q")
-    qd = _state(qd, "qd")
-    out = numpy.empty(numpy.broadcast_shapes(q.shape, qd.shape)[:-1] + (2,))
-    x0 = numpy.sin(q[..., 1])
-    x1 = 0.5*qd[..., 1]
-    x2 = numpy.cos(q[..., 1])
-    x3 = 1.0*x0
-    x4 = -0.25*x0 + x2*x3 - x3*(x2 + 0.25)
-    x5 = qd[..., 0]*x4
-    out[..., 0] = x1*x5 + x1*(-x0*x1 + x5)
-    out[..., 1] = -0.5*qd[..., 0]**2*x4
-    return out
+    return coriolis_vector(q, qd)
 
 
 def coriolis_matrix_christoffel(q, qd):
-    """Coriolis matrix ``C(q, qd)`` from the Christoffel symbols of ``M(q)``, in closed form.
+    """Coriolis matrix ``C(q, qd)`` of the Christoffel symbols of ``M(q)``, by the NE* recursion.
 
-    ``C_ij = sum_k 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) qd_k``; ``Mdot = C + C^T``. In general
-    it differs from ``coriolis_matrix_ne``; ``C qd`` and ``C^T qd`` agree.
+    Column j is ``NE*_0(q, qd, e_j, 0)`` with every bit weighted 1/2 (variant ``christoffel``, the
+    average of 0001 and 1110), N sweeps: skew-consistent and torsion-free, hence equal to
+    ``C_ij = sum_k 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) qd_k`` (proved by symne verify).
 
-    Route: closed form; 16 operations (44 written out in full).
+    Route: NE*, variant christoffel; 35 operations (87 written out in full).
 
     Parameters
     ----------
@@ -190,13 +181,17 @@ def coriolis_matrix_christoffel(q, qd):
     out = numpy.empty(numpy.broadcast_shapes(q.shape, qd.shape)[:-1] + (2, 2))
     x0 = numpy.sin(q[..., 1])
     x1 = numpy.cos(q[..., 1])
-    x2 = 1.0*x0
-    x3 = -0.25*x0 + x1*x2 - x2*(x1 + 0.25)
-    x4 = 0.5*qd[..., 1]
-    x5 = qd[..., 0]*x3
-    out[..., 0, 0] = x3*x4
-    out[..., 0, 1] = 0.5*(-x0*x4 + x5)
-    out[..., 1, 0] = -0.5*x5
+    x2 = qd[..., 0] + qd[..., 1]
+    x3 = qd[..., 0]*x1
+    x4 = -0.25*x2 - x3
+    x5 = -qd[..., 0]*x0**2 + x1*x4
+    x6 = x0*x3 + x0*x4
+    x7 = 0.25*qd[..., 0]*x0
+    x8 = 0.125*x0*x2
+    x9 = -0.025*x1*x2
+    out[..., 0, 0] = 0.1*x5 + 0.5*x6 + x7 - (0.1*(-1.0*qd[..., 0] + x5) - 0.5*(-0.2*qd[..., 0] + x6))
+    out[..., 0, 1] = -x8 + x9 - (x8 + x9)
+    out[..., 1, 0] = x7
     out[..., 1, 1] = 0
     return out
 
@@ -325,9 +320,10 @@ def coriolis_transpose_qd_sweeps(q, qd):
 def coriolis_transpose_qd_christoffel(q, qd):
     """``C^T(q, qd) qd``, the velocity term of the momentum-observer residual (paper, eq. 6).
 
-    From the Christoffel-symbol closed form ``C(q, qd)``, for comparison.
+    ``C^T qd = Mdot qd - c`` is the same function for every factorization with ``Mdot = C + C^T``,
+    generated once: this calls ``coriolis_transpose_qd``.
 
-    Route: closed form; 14 operations (18 written out in full).
+    Route: calls ``coriolis_transpose_qd``; 52 operations (156 written out in full).
 
     Parameters
     ----------
@@ -341,15 +337,7 @@ def coriolis_transpose_qd_christoffel(q, qd):
     numpy.ndarray, shape (..., 2)
         C^T(q, qd) qd; the leading axes are the broadcast batch axes of the arguments.
     """
-    q = _state(q, "q")
-    qd = _state(qd, "qd")
-    out = numpy.empty(numpy.broadcast_shapes(q.shape, qd.shape)[:-1] + (2,))
-    x0 = numpy.sin(q[..., 1])
-    x1 = numpy.cos(q[..., 1])
-    x2 = 1.0*x0
-    out[..., 0] = 0
-    out[..., 1] = 0.5*qd[..., 0]*(qd[..., 0]*(-0.25*x0 + x1*x2 - x2*(x1 + 0.25)) - 0.5*qd[..., 1]*x0)
-    return out
+    return coriolis_transpose_qd(q, qd)
 
 
 def momentum(q, qd):
@@ -475,10 +463,10 @@ def passivity_torque(q, qd, qd_r, qdd_r):
 def passivity_torque_christoffel(q, qd, qd_r, qdd_r):
     """Passivity-based control torque ``M qdd_r + C(q, qd) qd_r + g`` with the Christoffel ``C``.
 
-    The Lagrangian route to eq. (8), for comparison; it differs from ``passivity_torque`` wherever
-    ``C`` differs from ``C*``.
+    ``NE*_g(q, qd, qd_r, qdd_r)`` with every bit weighted 1/2 (variant ``christoffel``), one sweep;
+    torsion-free, the choice of Wensing and Slotine (2023).
 
-    Route: closed form; 75 operations (235 written out in full).
+    Route: NE*, variant christoffel; 54 operations (214 written out in full).
 
     Parameters
     ----------
@@ -501,29 +489,21 @@ def passivity_torque_christoffel(q, qd, qd_r, qdd_r):
     qd_r = _state(qd_r, "qd_r")
     qdd_r = _state(qdd_r, "qdd_r")
     out = numpy.empty(numpy.broadcast_shapes(q.shape, qd.shape, qd_r.shape, qdd_r.shape)[:-1] + (2,))
-    x0 = numpy.cos(q[..., 1])
-    x1 = numpy.cos(q[..., 0])
-    x2 = 9.81*x1
-    x3 = numpy.sin(q[..., 1])
-    x4 = numpy.sin(q[..., 0])
-    x5 = 9.81*x4
-    x6 = x0*x2 - x3*x5
-    x7 = 0.25*x6
-    x8 = x0*x5 + x2*x3
-    x9 = x0*x6 + x3*x8
-    x10 = x0*x8 - x3*x6
-    x11 = x0*x3
-    x12 = x0 + 0.25
-    x13 = x12*x3
-    x14 = 1.0*x11 - 1.0*x13 - 0.25*x3
-    x15 = 0.5*qd[..., 1]
-    x16 = qd[..., 0]*x14
-    x17 = 0.25*x12
-    x18 = x17 + 0.05
-    x19 = x11 - x13
-    x20 = x0*x12 + x3**2
-    out[..., 0] = qd_r[..., 0]*x14*x15 + 0.5*qd_r[..., 1]*(-x15*x3 + x16) + qdd_r[..., 0]*(x17 + 0.1*x19 + 0.5*x20 - (0.1*(x19 - 0.2) - 0.5*(x20 + 1.0)) + 0.26) + qdd_r[..., 1]*x18 + 0.1*x10 + x7 + 0.5*x9 - (-0.5*(19.62*x1 + x9) + 0.1*(x10 + 19.62*x4))
-    out[..., 1] = -0.5*qd_r[..., 0]*x16 + qdd_r[..., 0]*x18 + 0.1125*qdd_r[..., 1] + x7
+    x0 = numpy.sin(q[..., 1])
+    x1 = qdd_r[..., 0] + qdd_r[..., 1]
+    x2 = numpy.cos(q[..., 1])
+    x3 = 9.81*numpy.cos(q[..., 0])
+    x4 = qdd_r[..., 0] + x3
+    x5 = qd[..., 0]*qd_r[..., 0]
+    x6 = 9.81*numpy.sin(q[..., 0])
+    x7 = -x5 + x6
+    x8 = -x0*x7 + 0.25*x1 + x2*x4
+    x9 = x0*x4 + x2*x7 - 0.25*(qd[..., 0] + qd[..., 1])*(qd_r[..., 0] + qd_r[..., 1])
+    x10 = -x0*x8 + x2*x9
+    x11 = x0*x9 + x2*x8
+    x12 = 0.05*x1 + 0.25*x8
+    out[..., 0] = 0.21000000000000002*qdd_r[..., 0] + 0.1*x10 + 0.5*x11 + x12 - (0.1*(x10 + 2.0*(-0.1*qdd_r[..., 0] - 0.5*x5 + x6)) - 0.5*(x11 + 2.0*(0.5*qdd_r[..., 0] + x3 - 0.1*x5)))
+    out[..., 1] = x12
     return out
 
 

@@ -76,35 +76,29 @@ void planar2r_coriolis_vector_batch(size_t count, const double *q, const double 
 
 void planar2r_coriolis_vector_christoffel(const double *q, const double *qd, double *out)
 {
-    const double x0 = sin(q[1]);
-    const double x1 = 0.5*qd[1];
-    const double x2 = cos(q[1]);
-    const double x3 = 1.0*x0;
-    const double x4 = -0.25*x0 + x2*x3 - x3*(x2 + 0.25);
-    const double x5 = qd[0]*x4;
-    out[0] = x1*x5 + x1*(-x0*x1 + x5);
-    out[1] = -0.5*qd[0]*qd[0]*x4;
+    planar2r_coriolis_vector(q, qd, out);
 }
 
 void planar2r_coriolis_vector_christoffel_batch(size_t count, const double *q, const double *qd, double *out)
 {
-    size_t k;
-    for (k = 0; k < count; ++k) {
-        planar2r_coriolis_vector_christoffel(q + k * 2, qd + k * 2, out + k * 2);
-    }
+    planar2r_coriolis_vector_batch(count, q, qd, out);
 }
 
 void planar2r_coriolis_matrix_christoffel(const double *q, const double *qd, double *out)
 {
     const double x0 = sin(q[1]);
     const double x1 = cos(q[1]);
-    const double x2 = 1.0*x0;
-    const double x3 = -0.25*x0 + x1*x2 - x2*(x1 + 0.25);
-    const double x4 = 0.5*qd[1];
-    const double x5 = qd[0]*x3;
-    out[0] = x3*x4;
-    out[1] = 0.5*(-x0*x4 + x5);
-    out[2] = -0.5*x5;
+    const double x2 = qd[0] + qd[1];
+    const double x3 = qd[0]*x1;
+    const double x4 = -0.25*x2 - x3;
+    const double x5 = -qd[0]*x0*x0 + x1*x4;
+    const double x6 = x0*x3 + x0*x4;
+    const double x7 = 0.25*qd[0]*x0;
+    const double x8 = 0.125*x0*x2;
+    const double x9 = -0.025*x1*x2;
+    out[0] = 0.1*x5 + 0.5*x6 + x7 - (0.1*(-1.0*qd[0] + x5) - 0.5*(-0.2*qd[0] + x6));
+    out[1] = -x8 + x9 - (x8 + x9);
+    out[2] = x7;
     out[3] = 0;
 }
 
@@ -198,19 +192,12 @@ void planar2r_coriolis_transpose_qd_sweeps_batch(size_t count, const double *q, 
 
 void planar2r_coriolis_transpose_qd_christoffel(const double *q, const double *qd, double *out)
 {
-    const double x0 = sin(q[1]);
-    const double x1 = cos(q[1]);
-    const double x2 = 1.0*x0;
-    out[0] = 0;
-    out[1] = 0.5*qd[0]*(qd[0]*(-0.25*x0 + x1*x2 - x2*(x1 + 0.25)) - 0.5*qd[1]*x0);
+    planar2r_coriolis_transpose_qd(q, qd, out);
 }
 
 void planar2r_coriolis_transpose_qd_christoffel_batch(size_t count, const double *q, const double *qd, double *out)
 {
-    size_t k;
-    for (k = 0; k < count; ++k) {
-        planar2r_coriolis_transpose_qd_christoffel(q + k * 2, qd + k * 2, out + k * 2);
-    }
+    planar2r_coriolis_transpose_qd_batch(count, q, qd, out);
 }
 
 void planar2r_momentum(const double *q, const double *qd, double *out)
@@ -291,29 +278,21 @@ void planar2r_passivity_torque_batch(size_t count, const double *q, const double
 
 void planar2r_passivity_torque_christoffel(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out)
 {
-    const double x0 = cos(q[1]);
-    const double x1 = cos(q[0]);
-    const double x2 = 9.81*x1;
-    const double x3 = sin(q[1]);
-    const double x4 = sin(q[0]);
-    const double x5 = 9.81*x4;
-    const double x6 = x0*x2 - x3*x5;
-    const double x7 = 0.25*x6;
-    const double x8 = x0*x5 + x2*x3;
-    const double x9 = x0*x6 + x3*x8;
-    const double x10 = x0*x8 - x3*x6;
-    const double x11 = x0*x3;
-    const double x12 = x0 + 0.25;
-    const double x13 = x12*x3;
-    const double x14 = 1.0*x11 - 1.0*x13 - 0.25*x3;
-    const double x15 = 0.5*qd[1];
-    const double x16 = qd[0]*x14;
-    const double x17 = 0.25*x12;
-    const double x18 = x17 + 0.05;
-    const double x19 = x11 - x13;
-    const double x20 = x0*x12 + x3*x3;
-    out[0] = qd_r[0]*x14*x15 + 0.5*qd_r[1]*(-x15*x3 + x16) + qdd_r[0]*(x17 + 0.1*x19 + 0.5*x20 - (0.1*(x19 - 0.2) - 0.5*(x20 + 1.0)) + 0.26) + qdd_r[1]*x18 + 0.1*x10 + x7 + 0.5*x9 - (-0.5*(19.62*x1 + x9) + 0.1*(x10 + 19.62*x4));
-    out[1] = -0.5*qd_r[0]*x16 + qdd_r[0]*x18 + 0.1125*qdd_r[1] + x7;
+    const double x0 = sin(q[1]);
+    const double x1 = qdd_r[0] + qdd_r[1];
+    const double x2 = cos(q[1]);
+    const double x3 = 9.81*cos(q[0]);
+    const double x4 = qdd_r[0] + x3;
+    const double x5 = qd[0]*qd_r[0];
+    const double x6 = 9.81*sin(q[0]);
+    const double x7 = -x5 + x6;
+    const double x8 = -x0*x7 + 0.25*x1 + x2*x4;
+    const double x9 = x0*x4 + x2*x7 - 0.25*(qd[0] + qd[1])*(qd_r[0] + qd_r[1]);
+    const double x10 = -x0*x8 + x2*x9;
+    const double x11 = x0*x9 + x2*x8;
+    const double x12 = 0.05*x1 + 0.25*x8;
+    out[0] = 0.21000000000000002*qdd_r[0] + 0.1*x10 + 0.5*x11 + x12 - (0.1*(x10 + 2.0*(-0.1*qdd_r[0] - 0.5*x5 + x6)) - 0.5*(x11 + 2.0*(0.5*qdd_r[0] + x3 - 0.1*x5)));
+    out[1] = x12;
 }
 
 void planar2r_passivity_torque_christoffel_batch(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out)

@@ -32,13 +32,13 @@ void planar2r_gravity_torques_batch(size_t count, const double *q, double *out);
 void planar2r_coriolis_vector(const double *q, const double *qd, double *out);
 void planar2r_coriolis_vector_batch(size_t count, const double *q, const double *qd, double *out);
 
-/* Coriolis and centrifugal torques ``c = C(q, qd) qd`` from the Christoffel-symbol closed form.
-   Route: closed form; 19 operations.  out: 2. */
+/* Coriolis and centrifugal torques ``c = C(q, qd) qd`` with the Christoffel ``C``.
+   Route: NE*; 29 operations.  out: 2. */
 void planar2r_coriolis_vector_christoffel(const double *q, const double *qd, double *out);
 void planar2r_coriolis_vector_christoffel_batch(size_t count, const double *q, const double *qd, double *out);
 
-/* Coriolis matrix ``C(q, qd)`` from the Christoffel symbols of ``M(q)``, in closed form.
-   Route: closed form; 16 operations.  out: 2 x 2. */
+/* Coriolis matrix ``C(q, qd)`` of the Christoffel symbols of ``M(q)``, by the NE* recursion.
+   Route: NE*; 35 operations.  out: 2 x 2. */
 void planar2r_coriolis_matrix_christoffel(const double *q, const double *qd, double *out);
 void planar2r_coriolis_matrix_christoffel_batch(size_t count, const double *q, const double *qd, double *out);
 
@@ -58,7 +58,7 @@ void planar2r_coriolis_transpose_qd_sweeps(const double *q, const double *qd, do
 void planar2r_coriolis_transpose_qd_sweeps_batch(size_t count, const double *q, const double *qd, double *out);
 
 /* ``C^T(q, qd) qd``, the velocity term of the momentum-observer residual (paper, eq. 6).
-   Route: closed form; 14 operations.  out: 2. */
+   Route: NE*; 52 operations.  out: 2. */
 void planar2r_coriolis_transpose_qd_christoffel(const double *q, const double *qd, double *out);
 void planar2r_coriolis_transpose_qd_christoffel_batch(size_t count, const double *q, const double *qd, double *out);
 
@@ -78,7 +78,7 @@ void planar2r_passivity_torque(const double *q, const double *qd, const double *
 void planar2r_passivity_torque_batch(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 
 /* Passivity-based control torque ``M qdd_r + C(q, qd) qd_r + g`` with the Christoffel ``C``.
-   Route: closed form; 75 operations.  out: 2. */
+   Route: NE*; 54 operations.  out: 2. */
 void planar2r_passivity_torque_christoffel(const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 void planar2r_passivity_torque_christoffel_batch(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 
