@@ -174,13 +174,19 @@ def test_generated_code_is_benchmarked_when_available(run_2dof):
     assert ("generated NumPy", "closed form, no CSE") in ok
     assert ("generated NumPy", "closed form, CSE") in ok
     assert ("generated NumPy", "NE*, N sweeps unrolled") in ok
+    # The Christoffel C by the recursion, side by side with the closed form and the numeric API.
+    assert ("generated NumPy", "NE* christoffel, N sweeps unrolled") in ok
+    assert ("symne numeric", "NE* christoffel, N sweeps") in ok
     if compiler() is not None:
         assert ("generated C, C loop", "NE*, N sweeps unrolled") in ok
+        assert ("generated C, C loop", "NE* christoffel, N sweeps unrolled") in ok
     kinds = {rec["package"] for rec in robot.codegen}
-    assert kinds == {"raw", "cse"}
+    assert kinds == {"raw", "cse", "rec"}
     for rec in robot.codegen:
         assert rec["generate_seconds"] > 0
-        assert rec["operation_counts"]["coriolis_matrix_christoffel"]["after_cse"] > 0
+        counts = rec["operation_counts"]["coriolis_matrix_christoffel"]
+        assert counts["after_cse"] > 0
+        assert counts["route"] == ("NE*" if rec["package"] == "rec" else "closed form")
 
 
 def test_table_has_every_group_and_the_paper_line(run_2dof):

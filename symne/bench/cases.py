@@ -215,6 +215,14 @@ def numeric_cases(robot: Robot) -> list[Case]:
             "ne_star",
         ),
         Case(
+            "coriolis_matrix",
+            "symne.coriolis_matrix(variant='christoffel')",
+            "NE* christoffel, N sweeps",
+            "symne numeric",
+            lambda s: (d.coriolis_matrix, (robot, s.q, s.qd, "christoffel")),
+            "christoffel",
+        ),
+        Case(
             "coriolis_transpose_qd",
             "symne.coriolis_transpose_qd(method='sweeps')",
             "NE*, paper's N sweeps (eq. 28)",

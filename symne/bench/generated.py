@@ -45,13 +45,16 @@ __all__ = [
 ROUTE_CLOSED_RAW = "closed form, no CSE"
 ROUTE_CLOSED_CSE = "closed form, CSE"
 ROUTE_NE_UNROLLED = "NE*, N sweeps unrolled"
+ROUTE_CHR_UNROLLED = "NE* christoffel, N sweeps unrolled"
 
 BACKEND_NUMPY = "generated NumPy"
 BACKEND_C = "generated C from Python"
 BACKEND_C_LOOP = "generated C, C loop"
 BACKENDS = (BACKEND_NUMPY, BACKEND_C, BACKEND_C_LOOP)
 
-RAW, CSE = "raw", "cse"
+# Packages: the raw closed form, the closed form with CSE (both with the paper's
+# Lagrangian Christoffel routines), and the Christoffel routines by the recursion.
+RAW, CSE, REC = "raw", "cse", "rec"
 
 
 @dataclass(frozen=True)
@@ -61,7 +64,7 @@ class Spec:
     group: str
     routine: str
     route: str
-    package: str  # RAW or CSE
+    package: str  # RAW, CSE or REC
     closed_form: bool
     factorization: str | None
 
@@ -70,6 +73,7 @@ SPECS = (
     Spec("coriolis_matrix", "coriolis_matrix_christoffel", ROUTE_CLOSED_RAW, RAW, True, "christoffel"),
     Spec("coriolis_matrix", "coriolis_matrix_christoffel", ROUTE_CLOSED_CSE, CSE, True, "christoffel"),
     Spec("coriolis_matrix", "coriolis_matrix_ne", ROUTE_NE_UNROLLED, CSE, False, "ne_star"),
+    Spec("coriolis_matrix", "coriolis_matrix_christoffel", ROUTE_CHR_UNROLLED, REC, False, "christoffel"),
     Spec("coriolis_transpose_qd", "coriolis_transpose_qd", "O(N): Mdot qd - c, unrolled", CSE, False, None),
     Spec(
         "coriolis_transpose_qd",
@@ -89,6 +93,14 @@ SPECS = (
     ),
     Spec("passivity_torque", "passivity_torque", "NE*, one sweep unrolled", CSE, False, "ne_star"),
     Spec("passivity_torque", "passivity_torque_christoffel", ROUTE_CLOSED_CSE, CSE, True, "christoffel"),
+    Spec(
+        "passivity_torque",
+        "passivity_torque_christoffel",
+        "NE* christoffel, one sweep unrolled",
+        REC,
+        False,
+        "christoffel",
+    ),
     Spec("inverse_dynamics", "inverse_dynamics", "NE, one sweep unrolled", CSE, False, None),
 )
 
@@ -126,7 +138,7 @@ def _failed(spec: Spec, backend: str, note: str) -> CaseResult:
     return CaseResult(spec.group, spec.routine, spec.route, backend, "failed", note)
 
 
-def _write_package(robot: Robot, out_dir: Path, routines: list[str], cse: bool) -> Path:
+def _write_package(robot: Robot, out_dir: Path, routines: list[str], cse: bool, christoffel: str) -> Path:
     """A package holding only ``routines``, written the way :func:`symne.codegen.generate_package` does.
 
     ``generate_package`` always writes every routine, and at N = 10 the
@@ -140,7 +152,7 @@ def _write_package(robot: Robot, out_dir: Path, routines: list[str], cse: bool) 
     from ..codegen.terms import SymbolicDynamics
 
     dynamics = SymbolicDynamics(robot, "0001")
-    built = build_routines(dynamics, cse=cse, names=routines)
+    built = build_routines(dynamics, cse=cse, names=routines, christoffel=christoffel)
     meta = PackageMeta(
         version=__version__,
         robot=robot.name,
@@ -151,6 +163,7 @@ def _write_package(robot: Robot, out_dir: Path, routines: list[str], cse: bool) 
         variant="0001",
         cse=cse,
         targets=TARGETS,
+        christoffel=christoffel,
     )
     return write_package(render_package(meta, built), out_dir)
 
@@ -239,10 +252,11 @@ def _package_cases(robot, kind, specs, folder, checks, state, options, say, resu
     names = list(dict.fromkeys(s.routine for s in specs))
     out_dir = folder / f"{robot.name}_{kind}"
     say(f"{robot.name}: generating the {kind} package ({', '.join(names)})")
-    record: dict = {"package": kind, "cse": kind == CSE, "routines": names}
+    record: dict = {"package": kind, "cse": kind != RAW, "routines": names}
     wall, cpu = time.perf_counter(), time.process_time()
     try:
-        path = _write_package(robot, out_dir, names, cse=kind == CSE)
+        route = "recursion" if kind == REC else "closed-form"
+        path = _write_package(robot, out_dir, names, cse=kind != RAW, christoffel=route)
     except Exception as exc:  # noqa: BLE001 - reported per case
         note = f"code generation failed: {type(exc).__name__}: {exc}".splitlines()[0][:200]
         result.cases += [_failed(s, b, note) for s in specs for b in BACKENDS]
@@ -388,7 +402,7 @@ def generated_cases(
         result.cases = [_skip(s, b, note) for s in SPECS for b in BACKENDS]
         return result
     n = robot.dof
-    chosen = {RAW: [], CSE: []}
+    chosen = {RAW: [], CSE: [], REC: []}
     for s in SPECS:
         if not s.closed_form:
             cap, what = options.generated_max_dof, "--generated-max-dof"
@@ -406,7 +420,7 @@ def generated_cases(
         else:
             chosen[s.package].append(s)
     folder.mkdir(parents=True, exist_ok=True)
-    for kind in (CSE, RAW):
+    for kind in (CSE, REC, RAW):
         if chosen[kind]:
             _package_cases(robot, kind, chosen[kind], folder, checks, state, options, say, result)
     return result

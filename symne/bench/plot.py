@@ -64,6 +64,7 @@ def _codegen_series(result: BenchResult) -> tuple[dict, dict]:
         ("cse", "coriolis_matrix_christoffel", "before_cse"): "C closed form, as a tree (no sharing)",
         ("cse", "coriolis_matrix_christoffel", "after_cse"): "C closed form, CSE",
         ("cse", "coriolis_matrix_ne", "after_cse"): "C* NE*, CSE",
+        ("rec", "coriolis_matrix_christoffel", "after_cse"): "C by NE* christoffel, CSE",
         ("cse", "coriolis_transpose_qd", "after_cse"): "C^T qd O(N), CSE",
         ("cse", "passivity_torque", "after_cse"): "passivity NE*, CSE",
     }
@@ -75,6 +76,8 @@ def _codegen_series(result: BenchResult) -> tuple[dict, dict]:
                     ops.setdefault(label, []).append((r.dof, counts[which]))
             if rec["package"] == "raw":
                 label = "raw package: closed-form C, no CSE"
+            elif rec["package"] == "rec":
+                label = "recursion package: Christoffel C by NE* christoffel"
             elif "coriolis_matrix_christoffel" in rec["routines"]:
                 label = "CSE package: closed form and NE* routines"
             else:

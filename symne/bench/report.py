@@ -158,20 +158,22 @@ def scaling_table(result: BenchResult) -> list[str]:
     """Code-generation cost and operation counts against N: why the closed form loses as N grows.
 
     ``C`` is the Christoffel closed form: expanded (the raw package), as a
-    tree written out in full (no subexpression shared) and after CSE; ``C*``
-    is the unrolled NE* (N sweeps) after CSE; then the CPU seconds to derive
-    and print each package.
+    tree written out in full (no subexpression shared) and after CSE; then
+    the same ``C`` by NE* with every weight 1/2 and ``C*`` (variant 0001),
+    both the unrolled N sweeps after CSE; then the CPU seconds to derive and
+    print the raw and CSE packages.
     """
     rows = []
     for r in result.robots:
         by_kind = {rec["package"]: rec for rec in r.codegen}
-        raw, cse = by_kind.get("raw"), by_kind.get("cse")
+        raw, cse, rec = by_kind.get("raw"), by_kind.get("cse"), by_kind.get("rec")
         rows.append(
             (
                 f"{r.robot} ({r.dof})",
                 _ops(raw, "coriolis_matrix_christoffel", "after_cse"),
                 _ops(cse, "coriolis_matrix_christoffel", "before_cse"),
                 _ops(cse, "coriolis_matrix_christoffel", "after_cse"),
+                _ops(rec, "coriolis_matrix_christoffel", "after_cse"),
                 _ops(cse, "coriolis_matrix_ne", "after_cse"),
                 _ops(cse, "coriolis_transpose_qd", "after_cse"),
                 None if raw is None else raw["generate_cpu_seconds"],
@@ -187,6 +189,7 @@ def scaling_table(result: BenchResult) -> list[str]:
         "C expanded",
         "C as a tree",
         "C after CSE",
+        "C by NE*",
         "C* after CSE",
         "C^T qd O(N)",
         "raw gen CPU",
@@ -200,7 +203,8 @@ def scaling_table(result: BenchResult) -> list[str]:
         return f"{v:.1f} s" if isinstance(v, float) else f"{v:,}"
 
     lines = [
-        "operations per generated function (C: Christoffel closed form; C*: NE*), code-generation CPU time",
+        "operations per generated function (C: Christoffel, closed form or NE* with every weight 1/2; "
+        "C*: NE* 0001), code-generation CPU time",
         "  " + f"{head[0]:<{width}}" + "".join(f"  {h:>13}" for h in head[1:]),
     ]
     for *row, ne_only in rows:
