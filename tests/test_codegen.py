@@ -147,8 +147,8 @@ def test_printers_map_symbols_to_slots_and_keep_every_bit():
     e = sympy.Mul(sympy.Float(value), sympy.cos(q1), qd0**2, t, evaluate=False)
     c = CPrinter(slots(("q", "qd"), 2, "c")).doprint(e)
     py = BatchNumPyPrinter(slots(("q", "qd"), 2, "numpy")).doprint(e)
-    assert c == "0.30000000000000004*qd[0]*qd[0]*x3*cos(q[1])"
-    assert py == "0.30000000000000004*qd[..., 0]**2*x3*numpy.cos(q[..., 1])"
+    assert c == "0.30000000000000004*cos(q[1])*qd[0]*qd[0]*x3"  # factors in canonical order (order="none")
+    assert py == "0.30000000000000004*numpy.cos(q[..., 1])*qd[..., 0]**2*x3"
     assert CPrinter({}).doprint(sympy.Symbol("a") ** 7) == "pow(a, 7)"
 
 

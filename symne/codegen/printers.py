@@ -27,7 +27,9 @@ class _SlotMixin:
     """Prints argument symbols as array slots; other symbols (temporaries) by name."""
 
     def __init__(self, slots: Mapping[str, str], settings=None):
-        super().__init__(settings or {})
+        # order="none": print sums in their canonical argument order instead of sorting every
+        # one again for display (most of the printing time of a large routine).
+        super().__init__({"order": "none", **(settings or {})})
         self._slots = dict(slots)
 
     def _print_Symbol(self, expr):  # noqa: N802 - SymPy's printer hook names

@@ -8,12 +8,12 @@ void planar2r_mass_matrix(const double *q, double *out)
 {
     const double x0 = sin(q[1]);
     const double x1 = cos(q[1]);
-    const double x2 = x1 + 0.25;
+    const double x2 = 0.25 + x1;
     const double x3 = x0*x1 - x0*x2;
-    const double x4 = x0*x0 + x1*x2;
+    const double x4 = x0*x0 + x2*x1;
     const double x5 = 0.25*x2;
-    const double x6 = x5 + 0.05;
-    out[0] = 0.1*x3 + 0.5*x4 + x5 - (0.1*(x3 - 0.2) - 0.5*(x4 + 1.0)) + 0.26;
+    const double x6 = 0.05 + x5;
+    out[0] = 0.26 + x5 - (0.1*(-0.2 + x3) - 0.5*(1.0 + x4)) + 0.5*x4 + 0.1*x3;
     out[1] = x6;
     out[2] = x6;
     out[3] = 0.1125;
@@ -36,11 +36,11 @@ void planar2r_gravity_torques(const double *q, double *out)
     const double x4 = sin(q[0]);
     const double x5 = 9.81*x4;
     const double x6 = -x0*x5 + x1*x3;
-    const double x7 = x0*x3 + x1*x5;
-    const double x8 = -x0*x6 + x1*x7;
+    const double x7 = x1*x5 + x0*x3;
+    const double x8 = x1*x7 - x0*x6;
     const double x9 = x0*x7 + x1*x6;
     const double x10 = 0.25*x6;
-    out[0] = x10 + 0.1*x8 + 0.5*x9 - (-0.5*(19.62*x2 + x9) + 0.1*(19.62*x4 + x8));
+    out[0] = x10 - (0.1*(x8 + 19.62*x4) - 0.5*(x9 + 19.62*x2)) + 0.5*x9 + 0.1*x8;
     out[1] = x10;
 }
 
@@ -57,12 +57,12 @@ void planar2r_coriolis_vector(const double *q, const double *qd, double *out)
     const double x0 = sin(q[1]);
     const double x1 = qd[0]*qd[0];
     const double x2 = cos(q[1]);
-    const double x3 = x1*x2;
+    const double x3 = x2*x1;
     const double x4 = -x3 - 0.25*(qd[0] + qd[1])*(qd[0] + qd[1]);
-    const double x5 = -x0*x0*x1 + x2*x4;
-    const double x6 = x0*x3 + x0*x4;
+    const double x5 = x2*x4 - x0*x0*x1;
+    const double x6 = x0*x4 + x0*x3;
     const double x7 = 0.25*x0*x1;
-    out[0] = 0.1*x5 + 0.5*x6 + x7 - (0.1*(-1.0*x1 + x5) - 0.5*(-0.2*x1 + x6));
+    out[0] = x7 - (0.1*(x5 - 1.0*x1) - 0.5*(x6 - 0.2*x1)) + 0.5*x6 + 0.1*x5;
     out[1] = x7;
 }
 
@@ -89,15 +89,15 @@ void planar2r_coriolis_matrix_christoffel(const double *q, const double *qd, dou
     const double x0 = sin(q[1]);
     const double x1 = cos(q[1]);
     const double x2 = qd[0] + qd[1];
-    const double x3 = qd[0]*x1;
-    const double x4 = -0.25*x2 - x3;
-    const double x5 = -qd[0]*x0*x0 + x1*x4;
-    const double x6 = x0*x3 + x0*x4;
-    const double x7 = 0.25*qd[0]*x0;
+    const double x3 = x1*qd[0];
+    const double x4 = -x3 - 0.25*x2;
+    const double x5 = x1*x4 - x0*x0*qd[0];
+    const double x6 = x0*x4 + x0*x3;
+    const double x7 = 0.25*x0*qd[0];
     const double x8 = 0.125*x0*x2;
-    const double x9 = -0.025*x1*x2;
-    out[0] = 0.1*x5 + 0.5*x6 + x7 - (0.1*(-1.0*qd[0] + x5) - 0.5*(-0.2*qd[0] + x6));
-    out[1] = -x8 + x9 - (x8 + x9);
+    const double x9 = -0.025*x2*x1;
+    out[0] = x7 - (0.1*(x5 - 1.0*qd[0]) - 0.5*(x6 - 0.2*qd[0])) + 0.5*x6 + 0.1*x5;
+    out[1] = -x8 + x9 - (x9 + x8);
     out[2] = x7;
     out[3] = 0;
 }
@@ -115,15 +115,15 @@ void planar2r_coriolis_matrix_ne(const double *q, const double *qd, double *out)
     const double x0 = sin(q[1]);
     const double x1 = cos(q[1]);
     const double x2 = qd[0] + qd[1];
-    const double x3 = qd[0]*x1;
-    const double x4 = -0.25*x2 - x3;
-    const double x5 = -qd[0]*x0*x0 + x1*x4;
-    const double x6 = x0*x3 + x0*x4;
-    const double x7 = 0.25*qd[0]*x0;
+    const double x3 = x1*qd[0];
+    const double x4 = -x3 - 0.25*x2;
+    const double x5 = x1*x4 - x0*x0*qd[0];
+    const double x6 = x0*x4 + x0*x3;
+    const double x7 = 0.25*x0*qd[0];
     const double x8 = 0.125*x0*x2;
-    const double x9 = -0.025*x1*x2;
-    out[0] = 0.1*x5 + 0.5*x6 + x7 - (0.1*(-1.0*qd[0] + x5) - 0.5*(-0.2*qd[0] + x6));
-    out[1] = -x8 + x9 - (x8 + x9);
+    const double x9 = -0.025*x2*x1;
+    out[0] = x7 - (0.1*(x5 - 1.0*qd[0]) - 0.5*(x6 - 0.2*qd[0])) + 0.5*x6 + 0.1*x5;
+    out[1] = -x8 + x9 - (x9 + x8);
     out[2] = x7;
     out[3] = 0;
 }
@@ -142,19 +142,19 @@ void planar2r_coriolis_transpose_qd(const double *q, const double *qd, double *o
     const double x1 = qd[0]*qd[0];
     const double x2 = cos(q[1]);
     const double x3 = qd[0] + qd[1];
-    const double x4 = x1*x2;
-    const double x5 = -0.25*x3*x3 - x4;
-    const double x6 = -x0*x0*x1 + x2*x5;
-    const double x7 = x0*x4 + x0*x5;
+    const double x4 = x2*x1;
+    const double x5 = -x4 - 0.25*x3*x3;
+    const double x6 = x2*x5 - x0*x0*x1;
+    const double x7 = x0*x5 + x0*x4;
     const double x8 = 0.25*x0;
     const double x9 = x1*x8;
-    const double x10 = qd[0]*x2;
+    const double x10 = x2*qd[0];
     const double x11 = qd[1]*(x10 + 0.25*x3);
     const double x12 = qd[0]*qd[1];
-    const double x13 = 0.1*(-x11*x2 + x12*x2*x2);
-    const double x14 = 0.5*(qd[1]*x0*x10 - x0*x11);
-    const double x15 = -x12*x8;
-    out[0] = x13 + x14 + x15 - (x13 - x14) - (0.1*x6 + 0.5*x7 + x9 - (0.1*(-1.0*x1 + x6) - 0.5*(-0.2*x1 + x7)));
+    const double x13 = 0.1*(x2*x2*x12 - x2*x11);
+    const double x14 = 0.5*(x0*x10*qd[1] - x0*x11);
+    const double x15 = -x8*x12;
+    out[0] = x15 - (x13 - x14) + x14 + x13 - (x9 - (0.1*(x6 - 1.0*x1) - 0.5*(x7 - 0.2*x1)) + 0.5*x7 + 0.1*x6);
     out[1] = x15 - x9;
 }
 
@@ -169,17 +169,17 @@ void planar2r_coriolis_transpose_qd_batch(size_t count, const double *q, const d
 void planar2r_coriolis_transpose_qd_sweeps(const double *q, const double *qd, double *out)
 {
     const double x0 = sin(q[1]);
-    const double x1 = 0.25*qd[0]*x0;
+    const double x1 = 0.25*x0*qd[0];
     const double x2 = cos(q[1]);
     const double x3 = qd[0] + qd[1];
-    const double x4 = qd[0]*x2;
-    const double x5 = -0.25*x3 - x4;
-    const double x6 = -qd[0]*x0*x0 + x2*x5;
-    const double x7 = x0*x4 + x0*x5;
+    const double x4 = x2*qd[0];
+    const double x5 = -x4 - 0.25*x3;
+    const double x6 = x2*x5 - x0*x0*qd[0];
+    const double x7 = x0*x5 + x0*x4;
     const double x8 = 0.125*x0*x3;
     const double x9 = -0.025*x2*x3;
-    out[0] = qd[0]*(x1 + 0.1*x6 + 0.5*x7 - (0.1*(-1.0*qd[0] + x6) - 0.5*(-0.2*qd[0] + x7))) + qd[1]*x1;
-    out[1] = qd[0]*(-x8 + x9 - (x8 + x9));
+    out[0] = qd[0]*(x1 - (0.1*(x6 - 1.0*qd[0]) - 0.5*(x7 - 0.2*qd[0])) + 0.5*x7 + 0.1*x6) + x1*qd[1];
+    out[1] = (-x8 + x9 - (x9 + x8))*qd[0];
 }
 
 void planar2r_coriolis_transpose_qd_sweeps_batch(size_t count, const double *q, const double *qd, double *out)
@@ -205,12 +205,12 @@ void planar2r_momentum(const double *q, const double *qd, double *out)
     const double x0 = sin(q[1]);
     const double x1 = qd[0] + qd[1];
     const double x2 = cos(q[1]);
-    const double x3 = qd[0]*x2;
-    const double x4 = 0.25*x1 + x3;
+    const double x3 = x2*qd[0];
+    const double x4 = x3 + 0.25*x1;
     const double x5 = x0*x3 - x0*x4;
-    const double x6 = qd[0]*x0*x0 + x2*x4;
-    const double x7 = 0.05*x1 + 0.25*x4;
-    out[0] = 0.21000000000000002*qd[0] + 0.1*x5 + 0.5*x6 + x7 - (0.1*(-0.2*qd[0] + x5) - 0.5*(1.0*qd[0] + x6));
+    const double x6 = x0*x0*qd[0] + x2*x4;
+    const double x7 = 0.25*x4 + 0.05*x1;
+    out[0] = -(0.1*(x5 - 0.2*qd[0]) - 0.5*(x6 + 1.0*qd[0])) + 0.5*x6 + 0.1*x5 + x7 + 0.21000000000000002*qd[0];
     out[1] = x7;
 }
 
@@ -228,16 +228,16 @@ void planar2r_inverse_dynamics(const double *q, const double *qd, const double *
     const double x1 = 9.81*cos(q[0]);
     const double x2 = cos(q[1]);
     const double x3 = qdd[0] + qdd[1];
-    const double x4 = qdd[0] + x1;
+    const double x4 = x1 + qdd[0];
     const double x5 = sin(q[1]);
     const double x6 = 9.81*sin(q[0]);
-    const double x7 = -x0 + x6;
-    const double x8 = x2*x4 + 0.25*x3 - x5*x7;
+    const double x7 = x6 - x0;
+    const double x8 = -x5*x7 + x2*x4 + 0.25*x3;
     const double x9 = x2*x7 + x4*x5 - 0.25*(qd[0] + qd[1])*(qd[0] + qd[1]);
-    const double x10 = x2*x8 + x5*x9;
+    const double x10 = x5*x9 + x2*x8;
     const double x11 = x2*x9 - x5*x8;
-    const double x12 = 0.05*x3 + 0.25*x8;
-    out[0] = 0.21000000000000002*qdd[0] + 0.5*x10 + 0.1*x11 + x12 - (-0.5*(x10 + 2.0*(0.5*qdd[0] - 0.1*x0 + x1)) + 0.1*(x11 + 2.0*(-0.1*qdd[0] - 0.5*x0 + x6)));
+    const double x12 = 0.25*x8 + 0.05*x3;
+    out[0] = x12 + 0.5*x10 + 0.1*x11 - (0.1*(x11 + 2.0*(x6 - 0.5*x0 - 0.1*qdd[0])) - 0.5*(x10 + 2.0*(x1 + 0.5*qdd[0] - 0.1*x0))) + 0.21000000000000002*qdd[0];
     out[1] = x12;
 }
 
@@ -255,16 +255,16 @@ void planar2r_passivity_torque(const double *q, const double *qd, const double *
     const double x1 = qdd_r[0] + qdd_r[1];
     const double x2 = cos(q[1]);
     const double x3 = 9.81*cos(q[0]);
-    const double x4 = qdd_r[0] + x3;
+    const double x4 = x3 + qdd_r[0];
     const double x5 = qd[0]*qd_r[0];
     const double x6 = 9.81*sin(q[0]);
-    const double x7 = -x5 + x6;
-    const double x8 = -x0*x7 + 0.25*x1 + x2*x4;
-    const double x9 = x0*x4 + x2*x7 - 0.25*(qd[0] + qd[1])*(qd_r[0] + qd_r[1]);
-    const double x10 = -x0*x8 + x2*x9;
+    const double x7 = x6 - x5;
+    const double x8 = -x0*x7 + x2*x4 + 0.25*x1;
+    const double x9 = x2*x7 + x0*x4 - 0.25*(qd[0] + qd[1])*(qd_r[0] + qd_r[1]);
+    const double x10 = x2*x9 - x0*x8;
     const double x11 = x0*x9 + x2*x8;
-    const double x12 = 0.05*x1 + 0.25*x8;
-    out[0] = 0.21000000000000002*qdd_r[0] + 0.1*x10 + 0.5*x11 + x12 - (0.1*(x10 + 2.0*(-0.1*qdd_r[0] - 0.5*x5 + x6)) - 0.5*(x11 + 2.0*(0.5*qdd_r[0] + x3 - 0.1*x5)));
+    const double x12 = 0.25*x8 + 0.05*x1;
+    out[0] = x12 - (0.1*(x10 + 2.0*(x6 - 0.5*x5 - 0.1*qdd_r[0])) - 0.5*(x11 + 2.0*(x3 + 0.5*qdd_r[0] - 0.1*x5))) + 0.5*x11 + 0.1*x10 + 0.21000000000000002*qdd_r[0];
     out[1] = x12;
 }
 
@@ -282,16 +282,16 @@ void planar2r_passivity_torque_christoffel(const double *q, const double *qd, co
     const double x1 = qdd_r[0] + qdd_r[1];
     const double x2 = cos(q[1]);
     const double x3 = 9.81*cos(q[0]);
-    const double x4 = qdd_r[0] + x3;
+    const double x4 = x3 + qdd_r[0];
     const double x5 = qd[0]*qd_r[0];
     const double x6 = 9.81*sin(q[0]);
-    const double x7 = -x5 + x6;
-    const double x8 = -x0*x7 + 0.25*x1 + x2*x4;
-    const double x9 = x0*x4 + x2*x7 - 0.25*(qd[0] + qd[1])*(qd_r[0] + qd_r[1]);
-    const double x10 = -x0*x8 + x2*x9;
+    const double x7 = x6 - x5;
+    const double x8 = -x0*x7 + x2*x4 + 0.25*x1;
+    const double x9 = x2*x7 + x0*x4 - 0.25*(qd[0] + qd[1])*(qd_r[0] + qd_r[1]);
+    const double x10 = x2*x9 - x0*x8;
     const double x11 = x0*x9 + x2*x8;
-    const double x12 = 0.05*x1 + 0.25*x8;
-    out[0] = 0.21000000000000002*qdd_r[0] + 0.1*x10 + 0.5*x11 + x12 - (0.1*(x10 + 2.0*(-0.1*qdd_r[0] - 0.5*x5 + x6)) - 0.5*(x11 + 2.0*(0.5*qdd_r[0] + x3 - 0.1*x5)));
+    const double x12 = 0.25*x8 + 0.05*x1;
+    out[0] = x12 - (0.1*(x10 + 2.0*(x6 - 0.5*x5 - 0.1*qdd_r[0])) - 0.5*(x11 + 2.0*(x3 + 0.5*qdd_r[0] - 0.1*x5))) + 0.5*x11 + 0.1*x10 + 0.21000000000000002*qdd_r[0];
     out[1] = x12;
 }
 
@@ -308,20 +308,20 @@ void planar2r_observer_terms(const double *q, const double *qd, double *out)
     const double x0 = sin(q[1]);
     const double x1 = qd[0] + qd[1];
     const double x2 = cos(q[1]);
-    const double x3 = qd[0]*x2;
-    const double x4 = 0.25*x1 + x3;
+    const double x3 = x2*qd[0];
+    const double x4 = x3 + 0.25*x1;
     const double x5 = x0*x4;
     const double x6 = x0*x3;
-    const double x7 = -x5 + x6;
+    const double x7 = x6 - x5;
     const double x8 = x2*x4;
     const double x9 = x0*x0;
-    const double x10 = qd[0]*x9 + x8;
-    const double x11 = 0.05*x1 + 0.25*x4;
+    const double x10 = x9*qd[0] + x8;
+    const double x11 = 0.25*x4 + 0.05*x1;
     const double x12 = qd[0]*qd[0];
-    const double x13 = x12*x2;
-    const double x14 = -0.25*x1*x1 - x13;
-    const double x15 = -x12*x9 + x14*x2;
-    const double x16 = x0*x13 + x0*x14;
+    const double x13 = x2*x12;
+    const double x14 = -x13 - 0.25*x1*x1;
+    const double x15 = x2*x14 - x9*x12;
+    const double x16 = x0*x14 + x0*x13;
     const double x17 = 0.25*x0;
     const double x18 = x12*x17;
     const double x19 = cos(q[0]);
@@ -329,18 +329,18 @@ void planar2r_observer_terms(const double *q, const double *qd, double *out)
     const double x21 = sin(q[0]);
     const double x22 = 9.81*x21;
     const double x23 = -x0*x22 + x2*x20;
-    const double x24 = x0*x20 + x2*x22;
-    const double x25 = -x0*x23 + x2*x24;
+    const double x24 = x2*x22 + x0*x20;
+    const double x25 = x2*x24 - x0*x23;
     const double x26 = x0*x24 + x2*x23;
     const double x27 = 0.25*x23;
     const double x28 = qd[0]*qd[1];
-    const double x29 = 0.1*(-qd[1]*x8 + x2*x2*x28);
-    const double x30 = 0.5*(-qd[1]*x5 + qd[1]*x6);
-    const double x31 = -x17*x28;
-    out[0] = 0.21000000000000002*qd[0] + 0.5*x10 + x11 + 0.1*x7 - (0.1*(-0.2*qd[0] + x7) - 0.5*(1.0*qd[0] + x10));
+    const double x29 = 0.1*(x2*x2*x28 - x8*qd[1]);
+    const double x30 = 0.5*(x6*qd[1] - x5*qd[1]);
+    const double x31 = -x28*x17;
+    out[0] = x11 - (0.1*(x7 - 0.2*qd[0]) - 0.5*(x10 + 1.0*qd[0])) + 0.5*x10 + 0.1*x7 + 0.21000000000000002*qd[0];
     out[1] = x11;
-    out[2] = x29 + x30 + x31 - (x29 - x30) - (0.1*x15 + 0.5*x16 + x18 - (0.1*(-1.0*x12 + x15) - 0.5*(-0.2*x12 + x16))) - (0.1*x25 + 0.5*x26 + x27 - (-0.5*(19.62*x19 + x26) + 0.1*(19.62*x21 + x25)));
-    out[3] = -x18 - x27 + x31;
+    out[2] = x31 - (x29 - x30) + x30 + x29 - (x27 - (0.1*(x25 + 19.62*x21) - 0.5*(x26 + 19.62*x19)) + 0.5*x26 + 0.1*x25) - (-(0.1*(x15 - 1.0*x12) - 0.5*(x16 - 0.2*x12)) + 0.5*x16 + x18 + 0.1*x15);
+    out[3] = x31 - x18 - x27;
 }
 
 void planar2r_observer_terms_batch(size_t count, const double *q, const double *qd, double *out)
