@@ -56,7 +56,7 @@ OPERATION_COUNTS = {
     "inverse_dynamics": {"before_cse": 379831, "after_cse": 424, "route": "NE*"},
     "passivity_torque": {"before_cse": 449702, "after_cse": 525, "route": "NE*"},
     "passivity_torque_christoffel": {"before_cse": 774190, "after_cse": 576, "route": "NE*"},
-    "observer_terms": {"before_cse": 888498, "after_cse": 1333, "route": "NE*"},
+    "observer_terms": {"before_cse": 888498, "after_cse": 1094, "route": "NE*"},
 }
 #: How this package was generated; ``python -m symne.codegen.check`` regenerates from it.
 GENERATED_WITH = {

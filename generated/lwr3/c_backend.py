@@ -32,7 +32,7 @@ OPERATION_COUNTS = {
     "inverse_dynamics": {"before_cse": 379831, "after_cse": 424},
     "passivity_torque": {"before_cse": 449702, "after_cse": 525},
     "passivity_torque_christoffel": {"before_cse": 774190, "after_cse": 576},
-    "observer_terms": {"before_cse": 888498, "after_cse": 1333},
+    "observer_terms": {"before_cse": 888498, "after_cse": 1094},
 }
 
 
@@ -542,7 +542,7 @@ def observer_terms(q, qd):
     ``momentum``, and ``beta`` is ``coriolis_transpose_qd`` (the O(N) route) minus
     ``gravity_torques``, derived together so that what their sweeps share is computed once.
 
-    Route: NE*, variant 0001; 1333 operations (888498 written out in full).
+    Route: NE*, variant 0001; 1094 operations (888498 written out in full).
 
     Parameters
     ----------

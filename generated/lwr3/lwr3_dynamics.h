@@ -83,7 +83,7 @@ void lwr3_passivity_torque_christoffel(const double *q, const double *qd, const 
 void lwr3_passivity_torque_christoffel_batch(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 
 /* The momentum observer's terms ``p = M(q) qd`` and ``beta = C^T(q, qd) qd - g(q)`` in one call.
-   Route: NE*; 1333 operations.  out: 2 x 7. */
+   Route: NE*; 1094 operations.  out: 2 x 7. */
 void lwr3_observer_terms(const double *q, const double *qd, double *out);
 void lwr3_observer_terms_batch(size_t count, const double *q, const double *qd, double *out);
 

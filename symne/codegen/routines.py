@@ -398,21 +398,6 @@ def _without_dead(temporaries, results):
     return kept[::-1]
 
 
-def _cse_rows(rows):
-    """CSE of each list of outputs on its own; the temporaries of list ``k > 0`` are renamed ``y<k>_<i>``."""
-    temporaries, results = [], []
-    for k, outputs in enumerate(rows):
-        temps, res = se.cse(outputs)
-        temps = _without_dead(temps, res)
-        if k:
-            rename = {t: se.Symbol(f"y{k}_{i}") for i, (t, _) in enumerate(temps)}
-            temps = [(rename[t], e.xreplace(rename)) for t, e in temps]
-            res = [e.xreplace(rename) for e in res]
-        temporaries += temps
-        results += res
-    return temporaries, results
-
-
 #: No statement sums more terms than this: Python's compiler recurses once per
 #: ``+`` and fails on the tens of thousands of terms of a raw closed form.
 MAX_TERMS = 64
@@ -456,10 +441,8 @@ def build_routine(spec: RoutineSpec, outputs: Sequence[se.Basic], n: int, cse: b
         outputs = [se.expand(e) for e in outputs]
     before = count_ops(outputs)
     if eliminate:
-        # A pair's two rows are eliminated apart: symengine's CSE of p and beta
-        # together takes minutes on a dense chain (77 s at N = 7), apart a second.
-        rows = [outputs[:n], outputs[n:]] if spec.output == "pair" else [outputs]
-        temporaries, results = _cse_rows(rows)
+        temporaries, results = se.cse(outputs)
+        temporaries = _without_dead(temporaries, results)
     else:
         temporaries, results = _share_repeated(outputs)
     temporaries, results = _split_long_sums(temporaries, results)

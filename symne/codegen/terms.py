@@ -19,7 +19,7 @@ from collections.abc import Sequence
 
 import symengine as se
 
-from ..dual import Dual, eps_part
+from ..dual import Dual, eps_part, real_part
 from ..kinematics import chain_constants, link_terms
 from ..model import Robot
 from ..recursion import ne_star_sweep
@@ -152,10 +152,17 @@ class SymbolicDynamics:
         ``Mdot qd`` is the time derivative of ``NE_0(q, 0, v)`` with ``v = qd``
         held fixed.  It holds for every factorization with ``Mdot = C + C^T``.
         """
-        qd = self.symbols["qd"]
-        mdot_qd = ne_star_sweep(self._dual_links, None, None, qd)
+        return self._coriolis_transpose_qd(self._momentum_on_duals())
+
+    def _momentum_on_duals(self) -> list:
+        """``NE_0(q, 0, qd)`` on the dual link terms: real parts ``p = M qd``, ``eps`` parts ``Mdot qd``."""
+        return ne_star_sweep(self._dual_links, None, None, self.symbols["qd"])
+
+    def _coriolis_transpose_qd(self, momentum_on_duals) -> list[se.Basic]:
         c = self.coriolis_vector()
-        return [expr(None if m is None else eps_part(m)) - ci for m, ci in zip(mdot_qd, c, strict=True)]
+        return [
+            expr(None if m is None else eps_part(m)) - ci for m, ci in zip(momentum_on_duals, c, strict=True)
+        ]
 
     def coriolis_transpose_qd_sweeps(self) -> list[se.Basic]:
         """``C*^T qd`` by the paper's route (eq. 28): ``qd^T C*_i``, one sweep per column."""
@@ -174,9 +181,13 @@ class SymbolicDynamics:
         computes what those sweeps share once (the dual sweep's real part is
         the momentum sweep again).
         """
+        # p from the real parts of the dual sweep behind C^T qd: the same expression objects, so
+        # symengine's CSE (and the operation count) find the sharing by identity; equal but separately
+        # built trees are compared node by node, which took over a minute on a dense 7R chain.
+        duals = self._momentum_on_duals()
         g = self.gravity_torques()
-        beta = [ct - gi for ct, gi in zip(self.coriolis_transpose_qd_dual(), g, strict=True)]
-        return self.momentum(), beta
+        beta = [ct - gi for ct, gi in zip(self._coriolis_transpose_qd(duals), g, strict=True)]
+        return [expr(None if m is None else real_part(m)) for m in duals], beta
 
 
 def matvec(matrix: Sequence[Sequence[se.Basic]], vector: Sequence[se.Basic]) -> list[se.Basic]:

@@ -56,7 +56,7 @@ OPERATION_COUNTS = {
     "inverse_dynamics": {"before_cse": 210, "after_cse": 53, "route": "NE*"},
     "passivity_torque": {"before_cse": 214, "after_cse": 54, "route": "NE*"},
     "passivity_torque_christoffel": {"before_cse": 214, "after_cse": 54, "route": "NE*"},
-    "observer_terms": {"before_cse": 361, "after_cse": 112, "route": "NE*"},
+    "observer_terms": {"before_cse": 361, "after_cse": 103, "route": "NE*"},
 }
 #: How this package was generated; ``python -m symne.codegen.check`` regenerates from it.
 GENERATED_WITH = {

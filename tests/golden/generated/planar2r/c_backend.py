@@ -32,7 +32,7 @@ OPERATION_COUNTS = {
     "inverse_dynamics": {"before_cse": 210, "after_cse": 53},
     "passivity_torque": {"before_cse": 214, "after_cse": 54},
     "passivity_torque_christoffel": {"before_cse": 214, "after_cse": 54},
-    "observer_terms": {"before_cse": 361, "after_cse": 112},
+    "observer_terms": {"before_cse": 361, "after_cse": 103},
 }
 
 
@@ -542,7 +542,7 @@ def observer_terms(q, qd):
     ``momentum``, and ``beta`` is ``coriolis_transpose_qd`` (the O(N) route) minus
     ``gravity_torques``, derived together so that what their sweeps share is computed once.
 
-    Route: NE*, variant 0001; 112 operations (361 written out in full).
+    Route: NE*, variant 0001; 103 operations (361 written out in full).
 
     Parameters
     ----------

@@ -22,7 +22,7 @@ OPERATION_COUNTS = {
     "inverse_dynamics": {"before_cse": 210, "after_cse": 53},
     "passivity_torque": {"before_cse": 214, "after_cse": 54},
     "passivity_torque_christoffel": {"before_cse": 214, "after_cse": 54},
-    "observer_terms": {"before_cse": 361, "after_cse": 112},
+    "observer_terms": {"before_cse": 361, "after_cse": 103},
 }
 
 
@@ -514,7 +514,7 @@ def observer_terms(q, qd):
     ``momentum``, and ``beta`` is ``coriolis_transpose_qd`` (the O(N) route) minus
     ``gravity_torques``, derived together so that what their sweeps share is computed once.
 
-    Route: NE*, variant 0001; 112 operations (361 written out in full).
+    Route: NE*, variant 0001; 103 operations (361 written out in full).
 
     Parameters
     ----------
@@ -536,36 +536,35 @@ def observer_terms(q, qd):
     x2 = numpy.cos(q[..., 1])
     x3 = x2*qd[..., 0]
     x4 = x3 + 0.25*x1
-    x5 = x0*x3 - x0*x4
-    x6 = x0**2*qd[..., 0] + x2*x4
-    x7 = 0.25*x4 + 0.05*x1
-    y1_0 = numpy.sin(q[..., 1])
-    y1_1 = qd[..., 0]**2
-    y1_2 = numpy.cos(q[..., 1])
-    y1_3 = qd[..., 0] + qd[..., 1]
-    y1_4 = y1_1*y1_2
-    y1_5 = -0.25*y1_3**2 - y1_4
-    y1_6 = -y1_1*y1_0**2 + y1_2*y1_5
-    y1_7 = y1_0*y1_4 + y1_0*y1_5
-    y1_8 = 0.25*y1_0
-    y1_9 = y1_1*y1_8
-    y1_10 = numpy.cos(q[..., 0])
-    y1_11 = 9.81*y1_10
-    y1_12 = numpy.sin(q[..., 0])
-    y1_13 = 9.81*y1_12
-    y1_14 = y1_2*y1_11 - y1_0*y1_13
-    y1_15 = y1_0*y1_11 + y1_2*y1_13
-    y1_16 = -y1_0*y1_14 + y1_2*y1_15
-    y1_17 = y1_2*y1_14 + y1_0*y1_15
-    y1_18 = 0.25*y1_14
-    y1_19 = qd[..., 0]*y1_2
-    y1_20 = qd[..., 1]*(0.25*y1_3 + y1_19)
-    y1_21 = qd[..., 0]*qd[..., 1]
-    y1_22 = 0.1*(-y1_2*y1_20 + y1_2**2*y1_21)
-    y1_23 = 0.5*(-y1_0*y1_20 + qd[..., 1]*y1_0*y1_19)
-    y1_24 = -y1_8*y1_21
-    out[..., 0, 0] = -(0.1*(x5 - 0.2*qd[..., 0]) - 0.5*(x6 + 1.0*qd[..., 0])) + 0.5*x6 + 0.1*x5 + x7 + 0.21000000000000002*qd[..., 0]
-    out[..., 0, 1] = x7
-    out[..., 1, 0] = -(0.1*y1_16 - (-0.5*(19.62*y1_10 + y1_17) + 0.1*(19.62*y1_12 + y1_16)) + 0.5*y1_17 + y1_18) + y1_22 - (0.1*y1_6 + 0.5*y1_7 - (-0.5*(-0.2*y1_1 + y1_7) + 0.1*(-1.0*y1_1 + y1_6)) + y1_9) + y1_23 - (-y1_23 + y1_22) + y1_24
-    out[..., 1, 1] = -y1_18 - y1_9 + y1_24
+    x5 = x0*x4
+    x6 = x0*x3
+    x7 = x6 - x5
+    x8 = x2*x4
+    x9 = x0**2
+    x10 = x9*qd[..., 0] + x8
+    x11 = 0.25*x4 + 0.05*x1
+    x12 = qd[..., 0]**2
+    x13 = x2*x12
+    x14 = -x13 - 0.25*x1**2
+    x15 = x2*x14 - x9*x12
+    x16 = x0*x14 + x0*x13
+    x17 = 0.25*x0
+    x18 = x12*x17
+    x19 = numpy.cos(q[..., 0])
+    x20 = 9.81*x19
+    x21 = numpy.sin(q[..., 0])
+    x22 = 9.81*x21
+    x23 = -x0*x22 + x2*x20
+    x24 = x2*x22 + x0*x20
+    x25 = x2*x24 - x0*x23
+    x26 = x0*x24 + x2*x23
+    x27 = 0.25*x23
+    x28 = qd[..., 0]*qd[..., 1]
+    x29 = 0.1*(x2**2*x28 - x8*qd[..., 1])
+    x30 = 0.5*(x6*qd[..., 1] - x5*qd[..., 1])
+    x31 = -x28*x17
+    out[..., 0, 0] = x11 - (0.1*(x7 - 0.2*qd[..., 0]) - 0.5*(x10 + 1.0*qd[..., 0])) + 0.5*x10 + 0.1*x7 + 0.21000000000000002*qd[..., 0]
+    out[..., 0, 1] = x11
+    out[..., 1, 0] = x31 - (x29 - x30) + x30 + x29 - (x27 - (0.1*(x25 + 19.62*x21) - 0.5*(x26 + 19.62*x19)) + 0.5*x26 + 0.1*x25) - (-(0.1*(x15 - 1.0*x12) - 0.5*(x16 - 0.2*x12)) + 0.5*x16 + x18 + 0.1*x15)
+    out[..., 1, 1] = x31 - x18 - x27
     return out

@@ -83,7 +83,7 @@ void planar2r_passivity_torque_christoffel(const double *q, const double *qd, co
 void planar2r_passivity_torque_christoffel_batch(size_t count, const double *q, const double *qd, const double *qd_r, const double *qdd_r, double *out);
 
 /* The momentum observer's terms ``p = M(q) qd`` and ``beta = C^T(q, qd) qd - g(q)`` in one call.
-   Route: NE*; 112 operations.  out: 2 x 2. */
+   Route: NE*; 103 operations.  out: 2 x 2. */
 void planar2r_observer_terms(const double *q, const double *qd, double *out);
 void planar2r_observer_terms_batch(size_t count, const double *q, const double *qd, double *out);
 
