@@ -45,13 +45,16 @@ __all__ = [
 ROUTE_CLOSED_RAW = "closed form, no CSE"
 ROUTE_CLOSED_CSE = "closed form, CSE"
 ROUTE_NE_UNROLLED = "NE*, N sweeps unrolled"
+ROUTE_CHR_UNROLLED = "NE* christoffel, N sweeps unrolled"
 
 BACKEND_NUMPY = "generated NumPy"
 BACKEND_C = "generated C from Python"
 BACKEND_C_LOOP = "generated C, C loop"
 BACKENDS = (BACKEND_NUMPY, BACKEND_C, BACKEND_C_LOOP)
 
-RAW, CSE = "raw", "cse"
+# Packages: the raw closed form, the closed form with CSE (both with the paper's
+# Lagrangian Christoffel routines), and the Christoffel routines by the recursion.
+RAW, CSE, REC = "raw", "cse", "rec"
 
 #: The raw closed form is compiled to C by default only up to this many
 #: operations: gcc's time and memory grow faster than the function's size
@@ -70,7 +73,7 @@ class Spec:
     group: str
     routine: str
     route: str
-    package: str  # RAW or CSE
+    package: str  # RAW, CSE or REC
     closed_form: bool
     factorization: str | None
 
@@ -79,6 +82,7 @@ SPECS = (
     Spec("coriolis_matrix", "coriolis_matrix_christoffel", ROUTE_CLOSED_RAW, RAW, True, "christoffel"),
     Spec("coriolis_matrix", "coriolis_matrix_christoffel", ROUTE_CLOSED_CSE, CSE, True, "christoffel"),
     Spec("coriolis_matrix", "coriolis_matrix_ne", ROUTE_NE_UNROLLED, CSE, False, "ne_star"),
+    Spec("coriolis_matrix", "coriolis_matrix_christoffel", ROUTE_CHR_UNROLLED, REC, False, "christoffel"),
     Spec("coriolis_transpose_qd", "coriolis_transpose_qd", "O(N): Mdot qd - c, unrolled", CSE, False, None),
     Spec(
         "coriolis_transpose_qd",
@@ -98,6 +102,14 @@ SPECS = (
     ),
     Spec("passivity_torque", "passivity_torque", "NE*, one sweep unrolled", CSE, False, "ne_star"),
     Spec("passivity_torque", "passivity_torque_christoffel", ROUTE_CLOSED_CSE, CSE, True, "christoffel"),
+    Spec(
+        "passivity_torque",
+        "passivity_torque_christoffel",
+        "NE* christoffel, one sweep unrolled",
+        REC,
+        False,
+        "christoffel",
+    ),
     Spec("inverse_dynamics", "inverse_dynamics", "NE, one sweep unrolled", CSE, False, None),
 )
 
@@ -135,7 +147,7 @@ def _failed(spec: Spec, backend: str, note: str) -> CaseResult:
     return CaseResult(spec.group, spec.routine, spec.route, backend, "failed", note)
 
 
-def _derive(robot: Robot, routines: list[str], cse: bool) -> list:
+def _derive(robot: Robot, routines: list[str], cse: bool, christoffel: str) -> list:
     """The routines of a package holding only ``routines``, derived as ``generate_package`` does.
 
     ``generate_package`` always writes every routine, and at N = 10 the
@@ -146,15 +158,18 @@ def _derive(robot: Robot, routines: list[str], cse: bool) -> list:
     from ..codegen.routines import build_routines
     from ..codegen.terms import SymbolicDynamics
 
-    return build_routines(SymbolicDynamics(robot, "0001"), cse=cse, names=routines)
+    return build_routines(SymbolicDynamics(robot, "0001"), cse=cse, names=routines, christoffel=christoffel)
 
 
-def _write_package(robot: Robot, out_dir: Path, built: list, cse: bool, targets: tuple[str, ...]) -> Path:
+def _write_package(
+    robot: Robot, out_dir: Path, built: list, cse: bool, targets: tuple[str, ...], christoffel: str
+) -> Path:
     """Print the derived routines ``built`` for ``targets`` and write them as a package."""
     from ..codegen.output import write_package
     from ..codegen.render import PackageMeta, render_package
 
-    return write_package(render_package(PackageMeta.of(robot, "0001", cse, targets), built), out_dir)
+    meta = PackageMeta.of(robot, "0001", cse, targets, christoffel=christoffel)
+    return write_package(render_package(meta, built), out_dir)
 
 
 @contextlib.contextmanager
@@ -245,13 +260,15 @@ def _package_cases(robot, kind, specs, folder, checks, state, options, say, resu
     out_dir = folder / f"{robot.name}_{kind}"
     how = "the raw closed form, no CSE: the longest step" if kind == RAW else f"{len(names)} routines, CSE"
     say(f"{robot.name}: deriving and printing the {kind} package ({how})")
-    record: dict = {"package": kind, "cse": kind == CSE, "routines": names}
+    record: dict = {"package": kind, "cse": kind != RAW, "routines": names}
     wall, cpu = time.perf_counter(), time.process_time()
     try:
-        built = _derive(robot, names, cse=kind == CSE)
+        route = "recursion" if kind == REC else "closed-form"
+        built = _derive(robot, names, cse=kind != RAW, christoffel=route)
         ops = max(r.ops_after_cse for r in built)
-        compiled = kind == CSE or options.raw_c or ops <= RAW_C_MAX_OPS
-        path = _write_package(robot, out_dir, built, kind == CSE, ("numpy", "c") if compiled else ("numpy",))
+        compiled = kind != RAW or options.raw_c or ops <= RAW_C_MAX_OPS
+        targets = ("numpy", "c") if compiled else ("numpy",)
+        path = _write_package(robot, out_dir, built, kind != RAW, targets, route)
     except Exception as exc:  # noqa: BLE001 - reported per case
         note = f"code generation failed: {type(exc).__name__}: {exc}".splitlines()[0][:200]
         result.cases += [_failed(s, b, note) for s in specs for b in BACKENDS]
@@ -412,7 +429,7 @@ def generated_cases(
         result.cases = [_skip(s, b, note) for s in SPECS for b in BACKENDS]
         return result
     n = robot.dof
-    chosen = {RAW: [], CSE: []}
+    chosen = {RAW: [], CSE: [], REC: []}
     for s in SPECS:
         if not s.closed_form:
             cap, what = options.generated_max_dof, "--generated-max-dof"
@@ -430,7 +447,7 @@ def generated_cases(
         else:
             chosen[s.package].append(s)
     folder.mkdir(parents=True, exist_ok=True)
-    for kind in (CSE, RAW):
+    for kind in (CSE, REC, RAW):
         if chosen[kind]:
             _package_cases(robot, kind, chosen[kind], folder, checks, state, options, say, result)
     return result

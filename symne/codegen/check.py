@@ -75,6 +75,7 @@ def check_package(package: Path) -> list[str]:
         targets=options["targets"],
         variant=options["variant"],
         cse=options["cse"],
+        christoffel=options.get("christoffel", "recursion"),
         package_dir=package,
     )
     expected = {name: text.encode("utf-8") for name, text in expected.items()}
@@ -102,6 +103,8 @@ def regenerate_command(package: Path) -> str:
         parts += ["--variant", options["variant"]]
     if not options["cse"]:
         parts.append("--no-cse")
+    if options.get("christoffel", "recursion") != "recursion":
+        parts += ["--christoffel", options["christoffel"]]
     return " ".join(parts)
 
 

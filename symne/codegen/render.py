@@ -47,9 +47,12 @@ class PackageMeta:
     variant: str
     cse: bool
     targets: tuple[str, ...]
+    christoffel: str = "recursion"  # route of the *_christoffel routines
 
     @classmethod
-    def of(cls, robot, variant, cse: bool, targets, argument: str | None = None) -> PackageMeta:
+    def of(
+        cls, robot, variant, cse: bool, targets, argument: str | None = None, christoffel: str = "recursion"
+    ) -> PackageMeta:
         """The metadata of a package for ``robot`` (``argument``: how ``codegen.check`` reloads it)."""
         from .. import __version__
 
@@ -63,6 +66,7 @@ class PackageMeta:
             variant=str(variant),
             cse=bool(cse),
             targets=tuple(targets),
+            christoffel=christoffel,
         )
 
     @property
@@ -137,6 +141,10 @@ def _view(routine: Routine, meta: PackageMeta) -> dict:
         "summary": spec.summary,
         "description": spec.description,
         "route": spec.route,
+        # A routine computing the same function as another calls it instead of repeating its code.
+        "alias": spec.alias,
+        "alias_c_name": f"{meta.prefix}_{spec.alias}" if spec.alias else None,
+        "variant": spec.variant or meta.variant,
         "arguments": [{"name": a, "description": argument_description(a)} for a in spec.arguments],
         "argument_names": list(spec.arguments),
         "unused_arguments": [a for a in spec.arguments if a not in routine.used_arguments],

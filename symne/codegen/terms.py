@@ -19,13 +19,19 @@ from collections.abc import Sequence
 
 import symengine as se
 
-from ..dual import Dual, eps_part
+from ..dual import Dual, eps_part, real_part
 from ..kinematics import chain_constants, link_terms
 from ..model import Robot
 from ..recursion import ne_star_sweep
 from ..variants import Variant
 
 ZERO = se.Integer(0)
+
+
+def exact_constant(x) -> se.Basic:
+    """An exact :class:`~fractions.Fraction` (a variant's weight, such as 1/2) as a symengine number."""
+    return se.Rational(x.numerator, x.denominator)
+
 
 #: The joint-space vectors a generated routine can take, and what they mean.
 ARGUMENTS = {
@@ -91,6 +97,7 @@ class SymbolicDynamics:
             qdd,
             self.variant if variant is None else variant,
             self._gravity if gravity else None,
+            constant=exact_constant,
         )
         return [expr(x) for x in u]
 
@@ -116,10 +123,13 @@ class SymbolicDynamics:
         qd = self.symbols["qd"]
         return self.sweep(qd, qd, None)
 
-    def coriolis_matrix(self) -> list[list[se.Basic]]:
-        """``C*(q, qd)``, column ``j`` = ``NE*_0(q, qd, e_j, 0)``: N sweeps (paper, eq. 18)."""
+    def coriolis_matrix(self, variant: Variant | str | None = None) -> list[list[se.Basic]]:
+        """``C*(q, qd)``, column ``j`` = ``NE*_0(q, qd, e_j, 0)``: N sweeps (paper, eq. 18).
+
+        ``variant`` overrides the package's (``"christoffel"``: the Christoffel ``C``).
+        """
         qd = self.symbols["qd"]
-        columns = [self.sweep(qd, self._unit(j), None) for j in range(self.n)]
+        columns = [self.sweep(qd, self._unit(j), None, variant=variant) for j in range(self.n)]
         return [[columns[j][i] for j in range(self.n)] for i in range(self.n)]
 
     def momentum(self) -> list[se.Basic]:
@@ -131,10 +141,10 @@ class SymbolicDynamics:
         qd = self.symbols["qd"]
         return self.sweep(qd, qd, self.symbols["qdd"], gravity=True)
 
-    def passivity_torque(self) -> list[se.Basic]:
+    def passivity_torque(self, variant: Variant | str | None = None) -> list[se.Basic]:
         """``M qdd_r + C*(q, qd) qd_r + g = NE*_g(q, qd, qd_r, qdd_r)``, one sweep (paper, eq. 25)."""
         s = self.symbols
-        return self.sweep(s["qd"], s["qd_r"], s["qdd_r"], gravity=True)
+        return self.sweep(s["qd"], s["qd_r"], s["qdd_r"], gravity=True, variant=variant)
 
     def coriolis_transpose_qd_dual(self) -> list[se.Basic]:
         """``C^T qd = Mdot qd - c``, the O(N) route: two sweeps, one of them on dual numbers.
@@ -142,10 +152,17 @@ class SymbolicDynamics:
         ``Mdot qd`` is the time derivative of ``NE_0(q, 0, v)`` with ``v = qd``
         held fixed.  It holds for every factorization with ``Mdot = C + C^T``.
         """
-        qd = self.symbols["qd"]
-        mdot_qd = ne_star_sweep(self._dual_links, None, None, qd)
+        return self._coriolis_transpose_qd(self._momentum_on_duals())
+
+    def _momentum_on_duals(self) -> list:
+        """``NE_0(q, 0, qd)`` on the dual link terms: real parts ``p = M qd``, ``eps`` parts ``Mdot qd``."""
+        return ne_star_sweep(self._dual_links, None, None, self.symbols["qd"])
+
+    def _coriolis_transpose_qd(self, momentum_on_duals) -> list[se.Basic]:
         c = self.coriolis_vector()
-        return [expr(None if m is None else eps_part(m)) - ci for m, ci in zip(mdot_qd, c, strict=True)]
+        return [
+            expr(None if m is None else eps_part(m)) - ci for m, ci in zip(momentum_on_duals, c, strict=True)
+        ]
 
     def coriolis_transpose_qd_sweeps(self) -> list[se.Basic]:
         """``C*^T qd`` by the paper's route (eq. 28): ``qd^T C*_i``, one sweep per column."""
@@ -164,9 +181,13 @@ class SymbolicDynamics:
         computes what those sweeps share once (the dual sweep's real part is
         the momentum sweep again).
         """
+        # p from the real parts of the dual sweep behind C^T qd: the same expression objects, so
+        # symengine's CSE (and the operation count) find the sharing by identity; equal but separately
+        # built trees are compared node by node, which took over a minute on a dense 7R chain.
+        duals = self._momentum_on_duals()
         g = self.gravity_torques()
-        beta = [ct - gi for ct, gi in zip(self.coriolis_transpose_qd_dual(), g, strict=True)]
-        return self.momentum(), beta
+        beta = [ct - gi for ct, gi in zip(self._coriolis_transpose_qd(duals), g, strict=True)]
+        return [expr(None if m is None else real_part(m)) for m in duals], beta
 
 
 def matvec(matrix: Sequence[Sequence[se.Basic]], vector: Sequence[se.Basic]) -> list[se.Basic]:

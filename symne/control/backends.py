@@ -97,6 +97,10 @@ class LibraryDynamics:
     def passivity_torque(self, q, qd, qd_r, qdd_r):
         return dynamics.ne_star(self.robot, q, qd, qd_r, qdd_r, variant=self.variant, gravity=True)
 
+    def passivity_torque_christoffel(self, q, qd, qd_r, qdd_r):
+        """The passivity torque with the Christoffel ``C``, as generated packages name it."""
+        return dynamics.ne_star(self.robot, q, qd, qd_r, qdd_r, variant="christoffel", gravity=True)
+
 
 def auto_backend(robot: Robot, ctqd: str = "dual", variant: str = "0001"):
     """``(backend, label, skipped)`` for ``backend="auto"``: compiled C, else generated NumPy, else library.

@@ -22,9 +22,14 @@ JSON schema ``symne-verify/1`` (:meth:`VerifyReport.to_dict`)
                  terms?, link?, part?, trial?, prime?}``: a non-zero entry of
                  ``Mdot - C* - C*^T``), ``seconds``, ``c_matches_lagrange``
                  (``C* qd = c``), ``ne_matches_lagrange`` (``NE*(q, qd, qd,
-                 qdd) = M qdd + c``), ``equals_christoffel`` (``C*`` is the
-                 Christoffel-symbol matrix; ``null`` when not decided), and for
-                 the exact engine ``false_pass_bound``
+                 qdd) = M qdd + c``), ``torsion_free`` (``C*(qd) v = C*(v)
+                 qd`` for every ``v``; checked for skew-consistent variants,
+                 ``null`` otherwise), ``christoffel`` (``C*`` is the
+                 Christoffel-symbol ``C``: skew-consistent and torsion-free,
+                 which determine ``C`` uniquely), ``equals_christoffel`` (the
+                 same, by direct comparison with the Christoffel symbols of
+                 ``M``; ``null`` when not decided), and for the exact engine
+                 ``false_pass_bound``
 ``passing``      the skew-consistent variants, e.g. ``["0001", "1110"]``
 ``common``       variant-independent checks: ``mass_matrix_symmetric``,
                  ``mass_matrix_derivative_symmetric`` (bools)
@@ -89,9 +94,15 @@ class VariantResult:
     c_matches_lagrange: bool
     ne_matches_lagrange: bool
     equals_christoffel: bool | None
+    torsion_free: bool | None = None
     false_pass_bound: float | None = None
     # For a robot under engine "auto": "theorem", "robot (exact witness)" or "robot (random points)".
     proof: str | None = None
+
+    @property
+    def christoffel(self) -> bool:
+        """``C*`` is the Christoffel ``C``: skew-consistent and torsion-free (unique; docs/verify.md)."""
+        return bool(self.skew_consistent and self.torsion_free)
 
     def to_dict(self) -> dict:
         out = {
@@ -101,6 +112,8 @@ class VariantResult:
             "seconds": round(self.seconds, 6),
             "c_matches_lagrange": self.c_matches_lagrange,
             "ne_matches_lagrange": self.ne_matches_lagrange,
+            "torsion_free": self.torsion_free,
+            "christoffel": self.christoffel,
             "equals_christoffel": self.equals_christoffel,
         }
         if self.false_pass_bound is not None:
@@ -138,9 +151,11 @@ class VerifyReport:
 
     @property
     def consistent(self) -> bool:
-        """Every sanity check held: symmetric ``M`` and ``Mdot``, ``C* qd = c`` and ``NE* = NE``."""
+        """Every sanity check held: symmetric ``M`` and ``Mdot``, ``C* qd = c``, ``NE* = NE``, and
+        ``christoffel`` (by torsion) agreeing with the direct comparison wherever that was made."""
         return all(self.common.values()) and all(
-            r.c_matches_lagrange and r.ne_matches_lagrange for r in self.variants
+            r.c_matches_lagrange and r.ne_matches_lagrange and r.equals_christoffel in (None, r.christoffel)
+            for r in self.variants
         )
 
     def result(self, variant: str) -> VariantResult:
@@ -194,7 +209,7 @@ class VerifyReport:
                 r.variant,
                 "yes" if r.skew_consistent else "no",
                 witness_text(r.witness),
-                {True: "yes", False: "no", None: "-"}[r.equals_christoffel],
+                "yes" if r.christoffel else "no",
                 f"{r.seconds:.3f}",
             )
             for r in self.variants
@@ -210,7 +225,8 @@ class VerifyReport:
             "already, hence (1,\xa01); where the proof is split, the link and part (mass or inertia) whose "
             "problem shows it, and the size of the non-zero polynomial (its value in --json).",
             "C* = Christoffel C: whether C* is the Coriolis matrix of Christoffel symbols of M, the one "
-            "Pinocchio and the Robotics Toolbox compute (- when not decided, e.g. with --quick).",
+            "Pinocchio and the Robotics Toolbox compute: skew-consistent and torsion-free "
+            "(C*(qd) v = C*(v) qd), which determines it uniquely (docs/verify.md).",
         )
         for text in legend:  # no break inside "(1, 1)": wrapped with a no-break space, printed with a space
             lines += [line.replace("\xa0", " ") for line in textwrap.wrap(text, 110, subsequent_indent="  ")]
@@ -258,7 +274,10 @@ class VerifyReport:
                     f"WARNING: the theorem and the robot disagree on {', '.join(s['contradictions'])}"
                 )
         if not self.consistent:
-            notes.append("WARNING: a sanity check failed (M symmetric, C* qd = c or NE* = NE); see --json")
+            notes.append(
+                "WARNING: a sanity check failed (M symmetric, C* qd = c, NE* = NE or the two Christoffel "
+                "checks agreeing); see --json"
+            )
         return "\n".join(notes)
 
     def _engine_words(self) -> str:
