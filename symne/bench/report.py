@@ -247,8 +247,8 @@ def scaling_table(result: BenchResult) -> list[str]:
         return "  " + f"{first[0]:<{first[1]}}" + "".join(f"  {v:>{w}}" for v, w in rest)
 
     lines = [
-        "operations per generated function (C: Christoffel, closed form or NE* with every weight 1/2; "
-        "C*: NE* 0001), code-generation CPU time",
+        "operations per generated function, code-generation CPU time",
+        "  (C: Christoffel, closed form or NE* with every weight 1/2; C*: NE* 0001)",
         line(head),
     ]
     for row, c in zip(rows, cells, strict=True):
