@@ -168,13 +168,17 @@ def test_verify_auto_on_a_robot_proves_the_theorem_and_refutes_exactly():
     from symne.verify import verify_variants
 
     report = verify_variants(robot=symne.load_robot("lwr3"))
-    assert report.engine == "auto" and report.passing == ["0001", "1110"]
+    assert report.engine == "auto" and report.passing == ["0001", "1110", "christoffel"]
     assert {r.proof for r in report.variants if r.skew_consistent} == {"theorem"}
     assert {r.proof for r in report.variants if not r.skew_consistent} == {"robot (exact witness)"}
     assert report.strategy["theorem"]["joints"] == "RRRRRRR" and not report.strategy["contradictions"]
     # Degenerate geometry: the planar arm passes more variants, on its own numbers only.
     planar = verify_variants(robot=symne.load_robot("planar2r"))
-    assert len(planar.passing) == 16 and planar.strategy["theorem"]["passing"] == ["0001", "1110"]
+    assert len(planar.passing) == 17 and planar.strategy["theorem"]["passing"] == [
+        "0001",
+        "1110",
+        "christoffel",
+    ]
     assert planar.result("0100").proof == "robot (random points)"
 
 
@@ -216,7 +220,7 @@ def test_cli_commands_take_the_robot_options(name, tmp_path, capsys):
     import json
 
     data = json.loads(capsys.readouterr().out)
-    assert data["passing"] == ["0001", "1110"] and data["engine"] == "auto"
+    assert data["passing"] == ["0001", "1110", "christoffel"] and data["engine"] == "auto"
     assert main(["info", *options, "--gravity", "0,0"]) == 2
     assert "--gravity 0,0: expected three numbers" in capsys.readouterr().err
     assert main(["info", *options, "--lock", "nonsense"]) == 2
@@ -230,7 +234,7 @@ def test_each_arm_verifies_with_the_bounded_strategy(arm):
     from symne.verify import verify_variants
 
     report = verify_variants(robot=symne.load_robot(arm_path(arm), **arm.options()))
-    assert report.passing == ["0001", "1110"] and report.consistent
+    assert report.passing == ["0001", "1110", "christoffel"] and report.consistent
     assert not report.strategy["contradictions"]
     assert {r.proof for r in report.variants} == {"theorem", "robot (exact witness)"}
 
