@@ -345,3 +345,22 @@ def test_auto_leaves_robots_beyond_twelve_joints_to_the_library():
     with pytest.warns(CompileWarning, match="13 joints: not compiled automatically beyond 12"):
         obs = symne.MomentumObserver(robot, gains=1.0, dt=1e-3)
     assert isinstance(obs.backend, LibraryDynamics)
+
+
+def test_routines_split_into_parts_give_the_same_numbers(monkeypatch):
+    """Large routines are chains of C functions (symne/codegen/c_parts.py); force it on every routine."""
+    from symne.codegen import c_parts
+
+    monkeypatch.setattr(c_parts, "SPLIT_ABOVE", 5)
+    monkeypatch.setattr(c_parts, "PART_SIZE", 4)
+    dyn = symne.compile("lwr3", cache=False, fallback=False)
+    source = next(Path(dyn.path).glob("*_dynamics.c")).read_text()
+    assert "lwr3_mass_matrix_part1(" in source and "scratch[" in source
+    r = dyn.robot
+    for shape in [(), (3,)]:
+        q, qd, a, b = _states(r, shape, seed=7)
+        assert close(dyn.mass_matrix(q), symne.mass_matrix(r, q))
+        assert close(dyn.coriolis_transpose_qd(q, qd), symne.coriolis_transpose_qd(r, q, qd))
+        assert close(dyn.coriolis_matrix(q, qd), symne.coriolis_matrix(r, q, qd))
+        assert close(dyn.rnea(q, qd, a), symne.rnea(r, q, qd, a))
+        assert close(dyn.passivity_torque(q, qd, a, b), symne.passivity_torque(r, q, qd, a, b))

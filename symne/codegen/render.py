@@ -16,6 +16,7 @@ from pathlib import Path
 import jinja2
 
 from . import observer_step
+from .c_parts import c_parts
 from .printers import BatchNumPyPrinter, CPrinter, slots
 from .routines import Routine, argument_description
 
@@ -154,18 +155,24 @@ def _view(routine: Routine, meta: PackageMeta) -> dict:
         "ops_before": routine.ops_before_cse,
         "ops_after": routine.ops_after_cse,
         # Print only for the targets asked for: printing is most of the time of a raw closed form.
-        "c": {
-            "temporaries": [(t.name, c.doprint(e)) for t, e in routine.temporaries],
-            "results": list(enumerate(c.doprint(e) for e in routine.results)),
-        }
-        if "c" in meta.targets
-        else None,
+        "c": _c_view(routine, c) if "c" in meta.targets else None,
         "numpy": {
             "temporaries": [(t.name, py.doprint(e)) for t, e in routine.temporaries],
             "results": [(idx, py.doprint(e)) for idx, e in zip(indices, routine.results, strict=True)],
         }
         if "numpy" in meta.targets
         else None,
+    }
+
+
+def _c_view(routine: Routine, printer) -> dict:
+    temporaries = [(t.name, printer.doprint(e)) for t, e in routine.temporaries]
+    results = list(enumerate(printer.doprint(e) for e in routine.results))
+    return {
+        "temporaries": temporaries,
+        "results": results,
+        # A large routine is a chain of functions: gcc's time grows about quadratically with a function.
+        "split": c_parts(routine.temporaries, temporaries, routine.results, results),
     }
 
 

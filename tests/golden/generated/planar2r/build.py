@@ -34,7 +34,7 @@ SOURCE = "planar2r_dynamics.c"
 # No debug information: it only slows the build of a cached, generated extension.
 # No floating-point contraction (a*b + c fused into one rounding): the C then
 # rounds exactly as the same expressions do in Python and NumPy.
-COMPILE_ARGS = ("-std=c99", "-O2", "-g0", "-ffp-contract=off")
+COMPILE_ARGS = ("-std=c99", "-O1", "-g0", "-ffp-contract=off")
 #: The declarations of the header, for cffi.
 CDEF = """
 void planar2r_mass_matrix(const double *q, double *out);
