@@ -24,7 +24,7 @@ def main() -> int:
     where = Path(symne.__file__).resolve()
     assert "site-packages" in where.parts, f"imported symne from {where}, not from the install"
     report = verify_variants(4)
-    assert report.passing == ["0001", "1110"], report.passing
+    assert report.passing == ["0001", "1110", "christoffel"], report.passing
     robot = symne.load_robot("puma560")
     rng = np.random.default_rng(0)
     q, qd = rng.uniform(-1, 1, size=(2, robot.dof))
@@ -37,7 +37,8 @@ def main() -> int:
     cli = subprocess.run(
         [str(Path(sys.executable).with_name("symne")), "verify", "--dof", "3"], capture_output=True, text=True
     )
-    assert cli.returncode == 0 and "0001, 1110 (2 of 16 variants)" in cli.stdout, cli.stdout + cli.stderr
+    passing = "0001, 1110, christoffel (3 of 17 variants)"
+    assert cli.returncode == 0 and passing in cli.stdout, cli.stdout + cli.stderr
     version = sys.version.split()[0]
     print(f"smoke test passed on Python {version}: symne {symne.__version__} from {where.parent}")
     return 0

@@ -28,7 +28,8 @@ def render(name: str) -> dict[str, str]:
     from symne.codegen import render_files
 
     robot, targets = GOLDENS[name]
-    return render_files(robot, targets=targets)
+    # A robot file is recorded relative to the package, so the files do not depend on the checkout's path.
+    return render_files(robot, targets=targets, package_dir=OUT / name)
 
 
 def main() -> None:

@@ -55,7 +55,7 @@ OPERATION_COUNTS = {
 #: How this package was generated; ``python -m symne.codegen.check`` regenerates from it.
 GENERATED_WITH = {
     "generator": "symne 0.1.0",
-    "robot": "/work/main/tests/golden/spatial3.toml",
+    "robot": "../../spatial3.toml",
     "targets": ("numpy",),
     "variant": "0001",
     "cse": True,
