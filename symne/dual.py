@@ -9,6 +9,8 @@ may be floats, NumPy arrays (a batch) or SymPy expressions.
 
 from __future__ import annotations
 
+from .algebra import mul, neg
+
 
 class Dual:
     """A dual number; the real and ``eps`` parts may be any scalars."""
@@ -61,3 +63,31 @@ def eps_part(x):
     if isinstance(x, Dual):
         return x.eps
     return 0.0
+
+
+def dual(re, eps, zero=0.0):
+    """``Dual(re, eps)`` with ``None`` (exact zero) for either part; ``None`` if both are."""
+    if re is None and eps is None:
+        return None
+    return Dual(zero if re is None else re, zero if eps is None else eps)
+
+
+def lift_joint(q, cos, sin, qd, zero=0.0):
+    """One joint's ``(q, cos q, sin q)`` as dual numbers along the velocity ``qd``.
+
+    The ``eps`` parts are the time derivatives: ``q' = qd``,
+    ``cos' = -sin qd``, ``sin' = cos qd``.  ``None`` is an exact zero, as in
+    :mod:`symne.algebra`; a joint without an angle (``cos`` is ``None``, a
+    prismatic joint) keeps ``None`` for ``cos`` and ``sin``.  ``zero`` fills a
+    ``None`` part of a dual in the caller's scalar type.
+    """
+    q = dual(q, qd, zero)
+    if cos is None:
+        return q, None, None
+    return q, dual(cos, neg(mul(sin, qd)), zero), dual(sin, mul(cos, qd), zero)
+
+
+def lift_joints(q, cos, sin, qd, zero=0.0):
+    """:func:`lift_joint` over a chain: the lists ``(q, cos, sin)`` on dual numbers."""
+    lifted = [lift_joint(*joint, zero) for joint in zip(q, cos, sin, qd, strict=True)]
+    return [j[0] for j in lifted], [j[1] for j in lifted], [j[2] for j in lifted]

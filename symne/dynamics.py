@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .dual import Dual, eps_part
+from .dual import eps_part, lift_joints
 from .errors import ArgumentError, ArgumentTypeError
-from .kinematics import chain_constants, link_terms
+from .link_terms import chain_constants, link_terms
 from .model import Robot
 from .recursion import ne_star_sweep
 from .variants import Variant
@@ -146,10 +146,7 @@ def _terms(robot, q_cols, trig=None):
 def _dual_terms(robot, q_cols, qd_cols, trig=None):
     """Link terms on dual numbers whose eps parts are the time derivatives along ``qd``."""
     cos, sin = trig or _trig(q_cols)
-    q = [Dual(x, v) for x, v in zip(q_cols, qd_cols, strict=True)]
-    c = [Dual(co, -si * v) for co, si, v in zip(cos, sin, qd_cols, strict=True)]
-    s = [Dual(si, co * v) for co, si, v in zip(cos, sin, qd_cols, strict=True)]
-    return link_terms(chain_constants(robot), q, c, s)
+    return link_terms(chain_constants(robot), *lift_joints(q_cols, cos, sin, qd_cols))
 
 
 def _evaluate(batch, columns, compute):

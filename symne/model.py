@@ -2,7 +2,7 @@
 
 The model is plain, immutable data validated on construction. It knows nothing
 of the recursion, code generation or file formats; loaders build it, the
-kinematics module turns it into per-link constants for the recursion.
+link_terms module turns it into per-link constants for the recursion.
 
 Conventions
 -----------

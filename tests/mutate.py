@@ -118,7 +118,7 @@ MUTATIONS = [
     Mutation(
         "dh-a-unrotated",
         "standard DH: a not rotated by theta",
-        "symne/kinematics.py",
+        "symne/link_terms.py",
         "post_p = ct @ np.array([placement.a, 0.0, 0.0]) + np.array([0.0, 0.0, placement.d])",
         "post_p = np.array([placement.a, 0.0, placement.d])",
         CORE + ("test_builtin_robots.py",),
@@ -143,7 +143,7 @@ MUTATIONS = [
     Mutation(
         "mdh-a-along-y",
         "modified DH: the offset a along y instead of x",
-        "symne/kinematics.py",
+        "symne/link_terms.py",
         "                rot_x(placement.alpha),\n                np.array([placement.a, 0.0, 0.0]),\n",
         "                rot_x(placement.alpha),\n                np.array([0.0, placement.a, 0.0]),\n",
         CORE,
@@ -151,7 +151,7 @@ MUTATIONS = [
     Mutation(
         "prismatic-com-fixed",
         "a prismatic joint slides the next joint but not the link's centre of mass",
-        "symne/kinematics.py",
+        "symne/link_terms.py",
         "            to_com = vadd(fixed.to_com, slide)\n",
         "            to_com = fixed.to_com\n",
         CORE,

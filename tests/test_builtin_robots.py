@@ -101,7 +101,7 @@ def test_lwr3_masses_centres_and_inertias_follow_the_stated_bodies():
 
 
 def _dh_frames(robot, q):
-    """World poses of the standard-DH link frames, written out here (independent of symne.kinematics)."""
+    """World poses of the standard-DH link frames, written out here (independent of symne.link_terms)."""
     from symne.transforms import homogeneous, rot_x, rot_z
 
     frames, t = [np.eye(4)], np.eye(4)

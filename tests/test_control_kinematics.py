@@ -1,4 +1,4 @@
-"""Forward kinematics and point Jacobians (symne.kinematics_fk) against Pinocchio, finite
+"""Forward kinematics and point Jacobians (symne.forward_kinematics) against Pinocchio, finite
 differences and the dynamics of an external force."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import pytest
 from conftest import random_robot
 
 import symne
-from symne.kinematics_fk import link_poses, point_jacobian, point_position
+from symne.forward_kinematics import link_poses, point_jacobian, point_position
 
 pin = pytest.importorskip("pinocchio")
 from symne.interop.pinocchio import to_pinocchio  # noqa: E402

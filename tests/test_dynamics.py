@@ -26,7 +26,7 @@ from hypothesis import strategies as st
 import symne
 from symne import DH, Inertia, Joint, Link, Robot, Variant
 from symne.dual import Dual, eps_part, real_part
-from symne.kinematics import chain_constants, link_terms
+from symne.link_terms import chain_constants, link_terms
 from symne.recursion import ne_star_sweep
 
 ALL_VARIANTS = Variant.all()

@@ -32,7 +32,7 @@ from reference_models import pinocchio_reference, raw_from_robot, raw_from_toml
 
 import symne
 import symne.robots
-from symne.kinematics_fk import link_poses
+from symne.forward_kinematics import link_poses
 
 pin = pytest.importorskip("pinocchio")
 

@@ -10,8 +10,8 @@ from conftest import random_robot
 
 import symne
 from symne.algebra import cross, vadd, vscale
-from symne.kinematics import chain_constants, link_terms
-from symne.kinematics_fk import link_poses
+from symne.forward_kinematics import link_poses
+from symne.link_terms import chain_constants, link_terms
 from symne.recursion import ne_star_sweep
 from symne.variants import Variant
 from symne.verify import verify_variants

@@ -2,7 +2,7 @@
 
 The robot's constants stay numbers; the joint state is symbolic.  Every term
 here is one or more sweeps of :func:`symne.recursion.ne_star_sweep` (the only
-recursion in symne) on link terms built by :func:`symne.kinematics.link_terms`
+recursion in symne) on link terms built by :func:`symne.link_terms.link_terms`
 with ``cos(q_i)`` and ``sin(q_i)`` as symbols: the unrolled sweep *is* the
 customised Newton-Euler code that the printers write out.  ``C^T qd`` by the
 O(N) route runs the same sweep on :class:`symne.dual.Dual` numbers with
@@ -19,8 +19,8 @@ from collections.abc import Sequence
 
 import symengine as se
 
-from ..dual import Dual, eps_part, real_part
-from ..kinematics import chain_constants, link_terms
+from ..dual import eps_part, lift_joints, real_part
+from ..link_terms import chain_constants, link_terms
 from ..model import Robot
 from ..recursion import ne_star_sweep
 from ..variants import Variant
@@ -76,10 +76,7 @@ class SymbolicDynamics:
         # terms on dual numbers whose eps parts are d/dt of the real parts.
         qd = self.symbols["qd"]
         self._dual_links = link_terms(
-            constants,
-            [Dual(x, v) for x, v in zip(q, qd, strict=True)],
-            [Dual(se.cos(x), -se.sin(x) * v) for x, v in zip(q, qd, strict=True)],
-            [Dual(se.sin(x), se.cos(x) * v) for x, v in zip(q, qd, strict=True)],
+            constants, *lift_joints(q, [se.cos(x) for x in q], [se.sin(x) for x in q], qd)
         )
         self._gravity = tuple(None if g == 0 else -g for g in robot.gravity)
 

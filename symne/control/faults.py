@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ArgumentError
-from ..kinematics_fk import point_jacobian
+from ..forward_kinematics import point_jacobian
 from ..model import Robot
 
 __all__ = ["ExternalForce", "ActuatorFault"]

@@ -14,7 +14,7 @@ import numpy as np
 
 from .. import dynamics
 from ..errors import ArgumentError
-from ..kinematics_fk import point_jacobian
+from ..forward_kinematics import point_jacobian
 from ..model import Robot
 from ._args import joint_vector, positive_diagonal, positive_number
 from .backends import AUTO, resolve_backend

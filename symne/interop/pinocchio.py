@@ -6,7 +6,7 @@ here is called, with a clear error if it is missing.
 Frames.  A symne joint ``i`` goes from the parent link frame through a fixed
 ``pre`` transform to the joint frame, moves about (or along) a unit axis, and
 a fixed ``post`` transform takes the moved joint frame to link frame ``i``
-(see :func:`symne.kinematics.placement_frames`; for standard DH ``pre`` is
+(see :func:`symne.link_terms.placement_frames`; for standard DH ``pre`` is
 the identity and ``post`` is ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``).  Pinocchio
 wants a fixed placement *before* each joint and a joint along one of its
 supported axes.  So every Pinocchio joint frame is the symne joint frame
@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import ArgumentError, ArgumentTypeError, pip_install
-from ..kinematics import placement_frames
+from ..link_terms import placement_frames
 from ..model import Robot
 
 __all__ = [

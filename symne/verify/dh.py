@@ -11,7 +11,7 @@ compared modulo those relations.  Time derivatives follow from
 ``d/dt d_i = qd_i`` for a prismatic joint), by building the same link terms
 from dual numbers.
 
-:func:`dh_link_terms` mirrors :mod:`symne.kinematics` for one standard DH row
+:func:`dh_link_terms` mirrors :mod:`symne.link_terms` for one standard DH row
 (tests hold the two equal on floats).  Polynomials grow much faster here than
 in the world-frame formulation (:mod:`symne.verify.world`): this one is for
 small ``N``.
@@ -22,9 +22,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..algebra import mul, neg, vadd
+from ..dual import lift_joint
 from ..recursion import LinkTerms
 from .algebras import Var
-from .problem import INERTIA_FIELDS, ZERO_MATRIX, Problem, check_joints, check_part, dual, symmetric
+from .problem import INERTIA_FIELDS, ZERO_MATRIX, Problem, check_joints, check_part, symmetric
 
 
 def dh_link_terms(
@@ -139,10 +140,10 @@ class DHChain:
             for joint, v, (ca, sa, a, d, (c, s), com, mass, inertia) in zip(
                 joints, velocity, rows, strict=True
             ):
-                if joint == "R":  # the joint angle turns: cos' = -sin v, sin' = cos v
-                    c, s = dual(c, neg(mul(s, v)), z), dual(s, mul(c, v), z)
+                if joint == "R":  # the joint angle turns
+                    _, c, s = lift_joint(None, c, s, v, z)
                 else:  # the joint offset slides: d' = v
-                    d = dual(d, v, z)
+                    d, _, _ = lift_joint(d, None, None, v, z)
                 out.append(dh_link_terms(ca, sa, a, d, c, s, joint == "P", com, mass, inertia))
             return out
 

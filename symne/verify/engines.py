@@ -417,7 +417,7 @@ def _is_planar(robot: Robot) -> bool:
 
     Then every angular velocity is parallel to that axis.
     """
-    from ..kinematics import chain_constants
+    from ..link_terms import chain_constants
 
     orientation = np.eye(3)
     axes = []

@@ -12,9 +12,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
 
-from ..dual import Dual
+from ..dual import dual
 from ..errors import ArgumentError
 
 INERTIA_FIELDS = ("xx", "yy", "zz", "xy", "xz", "yz")
@@ -49,13 +48,6 @@ class Problem:
     @property
     def dof(self) -> int:
         return len(self.joints)
-
-
-def dual(re, eps, zero) -> Any:
-    """``Dual(re, eps)`` with ``None`` (exact zero) for either part; ``None`` if both are."""
-    if re is None and eps is None:
-        return None
-    return Dual(zero if re is None else re, zero if eps is None else eps)
 
 
 def dual_vec(v, dv, zero):

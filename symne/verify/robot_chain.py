@@ -1,7 +1,7 @@
 """A concrete robot with exact rational constants: symbolic ``q``, ``qd`` on fixed geometry.
 
 :func:`exact_constants` reads a :class:`~symne.model.Robot` into exact
-rationals, mirroring :func:`symne.kinematics.chain_constants` (tests hold the
+rationals, mirroring :func:`symne.link_terms.chain_constants` (tests hold the
 two equal on floats): decimals as written (``0.4`` is ``2/5``), angles that
 are multiples of ``pi/2`` or have rational half-angle tangents (``2 atan(1/2)``
 has ``cos = 3/5``, ``sin = 4/5``) exactly, axes whose squared norm is a
@@ -20,11 +20,12 @@ import math
 from dataclasses import dataclass
 from fractions import Fraction
 
-from ..algebra import add, mul, neg, vadd, vscale
+from ..algebra import add, mul, vadd, vscale
+from ..dual import lift_joints
 from ..model import DH, Robot
 from ..recursion import LinkTerms
 from .algebras import Var
-from .problem import Problem, dual
+from .problem import Problem
 
 # An angle within this of a recognised exact angle is read as that angle: a
 # few units in the last place, so only floats that round such an angle count.
@@ -43,7 +44,7 @@ class ExactJoint:
 
     The parent-to-link rotation is ``rot_const + cos q rot_cos + sin q rot_sin``
     (revolute) or ``rot_const`` (prismatic, whose ``to_next`` and ``to_com``
-    grow by ``q axis``), as in :class:`symne.kinematics.JointConstants`.
+    grow by ``q axis``), as in :class:`symne.link_terms.JointConstants`.
     """
 
     prismatic: bool
@@ -256,7 +257,7 @@ def _rpy(reader: _Reader, rpy, where: str) -> Mat:
 
 
 def _frames(reader: _Reader, placement, where: str):
-    """Exact ``(R_pre, p_pre, axis, R_post, p_post)``, as in ``symne.kinematics``."""
+    """Exact ``(R_pre, p_pre, axis, R_post, p_post)``, as in ``symne.link_terms``."""
     zero3 = (Fraction(0),) * 3
     z = (Fraction(0), Fraction(0), Fraction(1))
     if isinstance(placement, DH):
@@ -416,16 +417,7 @@ class RobotChain:
         robot = self.robot
 
         def dual_terms(velocity):
-            z = alg.zero
-            dc = [
-                None if c is None else dual(c, neg(mul(s, v)), z)
-                for c, s, v in zip(cos, sin, velocity, strict=True)
-            ]
-            ds = [
-                None if s is None else dual(s, mul(c, v), z)
-                for c, s, v in zip(cos, sin, velocity, strict=True)
-            ]
-            dq = [None if qi is None else dual(qi, v, z) for qi, v in zip(q, velocity, strict=True)]
+            dq, dc, ds = lift_joints(q, cos, sin, velocity, alg.zero)
             return robot_link_terms(robot, alg, dc, ds, dq)
 
         return Problem(

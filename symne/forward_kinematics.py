@@ -3,7 +3,7 @@
 The dynamics never needs where the links are in space (the recursion works in
 link frames), but a force applied at a point of a link does: it reaches the
 joints as ``J(q)^T F`` with ``J`` the Jacobian of that point.  Everything here
-comes from :func:`symne.kinematics.chain_constants`, the same constants the
+comes from :func:`symne.link_terms.chain_constants`, the same constants the
 recursion uses, so the kinematics cannot drift from the dynamics:
 
 * ``R_i = r_const + cos(q_i) r_cos + sin(q_i) r_sin`` maps parent-frame
@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import ArgumentError, ArgumentTypeError
-from .kinematics import chain_constants, placement_frames
+from .link_terms import chain_constants, placement_frames
 from .model import Robot
 
 __all__ = ["LinkPoses", "link_poses", "point_position", "point_jacobian"]
