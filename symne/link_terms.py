@@ -37,97 +37,174 @@ def _snap(a: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)  # hashed by identity: cached per robot
 class JointConstants:
-    """Float constants of one joint and its link, in the link frame.
+    """Constants of one joint and its link, in the link frame.
 
     The rotation from the parent frame into the link frame is
     ``r_const + cos(q) r_cos + sin(q) r_sin`` (revolute) or ``r_const``
     (prismatic); for a prismatic joint ``to_next`` and ``to_com`` grow by
-    ``q * axis``.
+    ``q * axis``.  Entries are floats (NumPy arrays, from :func:`chain_constants`)
+    or exact rationals (tuples, from :func:`symne.verify.robot_chain.exact_constants`).
     """
 
     prismatic: bool
-    r_const: np.ndarray
-    r_cos: np.ndarray
-    r_sin: np.ndarray
-    axis: np.ndarray
-    to_next: np.ndarray
-    next_to_com: np.ndarray
-    to_com: np.ndarray
-    mass: float
-    inertia: np.ndarray
-    rotor: float
+    r_const: Any
+    r_cos: Any
+    r_sin: Any
+    axis: Any
+    to_next: Any
+    next_to_com: Any
+    to_com: Any
+    mass: Any
+    inertia: Any
+    rotor: Any
 
 
-def placement_frames(placement):
+class FloatReading:
+    """How :func:`joint_constants` reads a robot's numbers: as floats, with NumPy's 3x3 algebra.
+
+    A reading supplies the numbers (``number``, ``vector``, ``unit``, the
+    rotations and the link's inertia and rotor) and the small linear algebra
+    on them; :class:`symne.verify.robot_chain` has the exact (rational) one.
+    ``where`` names the field for a reading that reports approximations.
+    """
+
+    def number(self, x):
+        return float(x)
+
+    def vector(self, v):
+        return np.asarray(v, dtype=float)
+
+    def unit(self, v, where: str):
+        v = np.asarray(v, dtype=float)
+        return v / np.linalg.norm(v)
+
+    def rot_x(self, angle, where: str):
+        return rot_x(angle)
+
+    def rot_z(self, angle, where: str):
+        return rot_z(angle)
+
+    def placement_rotation(self, placement, where: str):
+        return placement.rotation_matrix()
+
+    def inertia(self, link):
+        # Exactly symmetric (R I R^T in floats is not), as the identities need.
+        return _symmetric(link.inertia_in_link_frame())
+
+    def rotor(self, joint):
+        return float(joint.reflected_inertia)
+
+    def finish(self, a):
+        return _snap(a)
+
+    def eye(self):
+        return np.eye(3)
+
+    def zeros(self):
+        return np.zeros(3)
+
+    def zero_matrix(self):
+        return np.zeros((3, 3))
+
+    def skew(self, v):
+        return skew(v)
+
+    def t(self, a):
+        return a.T
+
+    def mm(self, a, b):
+        return a @ b
+
+    def add(self, a, b):
+        return a + b
+
+    def sub(self, a, b):
+        return a - b
+
+    def neg(self, a):
+        return -a
+
+
+_FLOAT = FloatReading()
+
+
+def placement_frames(placement, reading=_FLOAT, where: str = ""):
     """A joint placement as ``(R_pre, p_pre, axis, R_post, p_post)``.
 
     The link frame is ``T(R_pre, p_pre) @ J(axis, q) @ T(R_post, p_post)`` in the
     parent link frame, with ``J`` the joint's rotation about, or translation
-    along, ``axis`` (a unit vector in the joint frame).
+    along, ``axis`` (a unit vector in the joint frame).  ``reading`` chooses the
+    number type (floats by default; see :class:`FloatReading`).
     """
+    r = reading
+    z_axis = r.vector((0, 0, 1))
     if isinstance(placement, DH):
-        ct = rot_z(placement.theta)
+        alpha = r.rot_x(placement.alpha, f"{where}: dh.alpha")
+        ct = r.rot_z(placement.theta, f"{where}: dh.theta")
+        a, d = r.vector((placement.a, 0, 0)), r.vector((0, 0, placement.d))
         if placement.modified:  # Craig: Rx(alpha) Tx(a) | Rz(theta + q) Tz(d + q)
-            return (
-                rot_x(placement.alpha),
-                np.array([placement.a, 0.0, 0.0]),
-                np.array([0.0, 0.0, 1.0]),
-                ct,
-                np.array([0.0, 0.0, placement.d]),
-            )
+            return alpha, a, z_axis, ct, d
         # Standard: | Rz(theta + q) Tz(d + q) Tx(a) Rx(alpha); the joint moves first.
-        post_r = ct @ rot_x(placement.alpha)
-        post_p = ct @ np.array([placement.a, 0.0, 0.0]) + np.array([0.0, 0.0, placement.d])
-        return np.eye(3), np.zeros(3), np.array([0.0, 0.0, 1.0]), post_r, post_p
-    axis = np.asarray(placement.axis, dtype=float)
+        post_r = r.mm(ct, alpha)
+        post_p = r.add(r.mm(ct, a), d)
+        return r.eye(), r.zeros(), z_axis, post_r, post_p
     return (
-        placement.rotation_matrix(),
-        np.asarray(placement.xyz, dtype=float),
-        axis / np.linalg.norm(axis),
-        np.eye(3),
-        np.zeros(3),
+        r.placement_rotation(placement, where),
+        r.vector(placement.xyz),
+        r.unit(placement.axis, f"{where}: axis"),
+        r.eye(),
+        r.zeros(),
     )
+
+
+def joint_constants(robot: Robot, reading=_FLOAT) -> tuple[JointConstants, ...]:
+    """Per-joint constants of a robot in the number type of ``reading`` (floats by default)."""
+    r = reading
+    frames = [
+        placement_frames(j.placement, r, f"joint {k + 1} ({j.name!r})") for k, j in enumerate(robot.joints)
+    ]
+    out = []
+    for i, joint in enumerate(robot.joints):
+        r_pre, _, axis, r_post, p_post = frames[i]
+        post_t, pre_t = r.t(r_post), r.t(r_pre)
+        k = r.skew(axis)
+        # Parent -> link: (R_pre Rj(q) R_post)^T with Rj^T = I - s K + (1 - c) K^2.
+        if joint.type == "revolute":
+            k2 = r.mm(k, k)
+            r_const = r.mm(r.mm(post_t, r.add(r.eye(), k2)), pre_t)
+            r_cos = r.mm(r.mm(r.neg(post_t), k2), pre_t)
+            r_sin = r.mm(r.mm(r.neg(post_t), k), pre_t)
+        else:
+            r_const = r.mm(post_t, pre_t)
+            r_cos = r_sin = r.zero_matrix()
+        # Joint point P_i seen from the link origin is -R_post^T p_post; the
+        # next joint point is the next joint's pre-translation (the link
+        # origin itself after the last joint).
+        joint_to_origin = r.mm(post_t, p_post)
+        next_point = frames[i + 1][1] if i + 1 < len(frames) else r.zeros()
+        com = r.vector(joint.link.com)
+        out.append(
+            JointConstants(
+                prismatic=joint.type == "prismatic",
+                r_const=r.finish(r_const),
+                r_cos=r.finish(r_cos),
+                r_sin=r.finish(r_sin),
+                axis=r.finish(r.mm(post_t, axis)),
+                to_next=r.finish(r.add(next_point, joint_to_origin)),
+                next_to_com=r.finish(r.sub(com, next_point)),
+                to_com=r.finish(r.add(com, joint_to_origin)),
+                mass=r.number(joint.link.mass),
+                inertia=r.inertia(joint.link),
+                rotor=r.rotor(joint),
+            )
+        )
+    return tuple(out)
 
 
 @lru_cache(maxsize=64)
 def chain_constants(robot: Robot) -> tuple[JointConstants, ...]:
-    """Per-joint constants of a robot, computed once per robot."""
-    frames = [placement_frames(j.placement) for j in robot.joints]
-    out = []
-    for i, joint in enumerate(robot.joints):
-        r_pre, _, axis, r_post, p_post = frames[i]
-        k = skew(axis)
-        # Parent -> link: (R_pre Rj(q) R_post)^T with Rj^T = I - s K + (1 - c) K^2.
-        if joint.type == "revolute":
-            r_const = r_post.T @ (np.eye(3) + k @ k) @ r_pre.T
-            r_cos = -r_post.T @ (k @ k) @ r_pre.T
-            r_sin = -r_post.T @ k @ r_pre.T
-        else:
-            r_const = r_post.T @ r_pre.T
-            r_cos = r_sin = np.zeros((3, 3))
-        # Joint point P_i seen from the link origin is -R_post^T p_post; the
-        # next joint point is the next joint's pre-translation (the link
-        # origin itself after the last joint).
-        joint_to_origin = r_post.T @ p_post
-        next_point = frames[i + 1][1] if i + 1 < len(frames) else np.zeros(3)
-        com = np.asarray(joint.link.com, dtype=float)
-        out.append(
-            JointConstants(
-                prismatic=joint.type == "prismatic",
-                r_const=_snap(r_const),
-                r_cos=_snap(r_cos),
-                r_sin=_snap(r_sin),
-                axis=_snap(r_post.T @ axis),
-                to_next=_snap(next_point + joint_to_origin),
-                next_to_com=_snap(com - next_point),
-                to_com=_snap(com + joint_to_origin),
-                mass=float(joint.link.mass),
-                # Exactly symmetric (R I R^T in floats is not), as the identities need.
-                inertia=_symmetric(joint.link.inertia_in_link_frame()),
-                rotor=float(joint.reflected_inertia),
-            )
-        )
-    return tuple(out)
+    """Per-joint float constants of a robot, computed once per robot."""
+    return joint_constants(robot)
 
 
 def link_terms(
@@ -141,12 +218,12 @@ def link_terms(
 
     Parameters
     ----------
-    constants : from :func:`chain_constants`
+    constants : from :func:`chain_constants` (floats) or :func:`joint_constants` (any reading)
     q : joint positions (used by prismatic joints only)
     cos, sin : ``cos(q_i)``, ``sin(q_i)`` of each joint (unused for prismatic)
     convert : callable
-        Applied to every float constant, e.g. ``sympy.Float`` or a rational
-        conversion; the default keeps Python floats.
+        Applied to every constant other than 0 and +-1, e.g. ``sympy.Float``
+        or an exact algebra's ``const``; the default keeps Python floats.
     """
     terms = []
     for fixed, qi, ci, si in zip(_converted(tuple(constants), convert), q, cos, sin, strict=False):
@@ -219,9 +296,14 @@ def _symmetric(m: np.ndarray) -> np.ndarray:
     return 0.5 * (m + m.T)
 
 
-def _const(x: float, convert):
-    """A float constant in the target algebra: ``None`` for 0, plain ints for +-1."""
-    x = float(x)
+def _const(x, convert):
+    """A constant in the target algebra: ``None`` for 0, plain ints for +-1.
+
+    Floats (NumPy's included) are passed to ``convert`` as Python floats;
+    exact rationals as they are, so an exact reading stays exact.
+    """
+    if isinstance(x, np.floating):
+        x = float(x)
     if x == 0:
         return None
     if x in (1.0, -1.0):

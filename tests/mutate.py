@@ -119,8 +119,8 @@ MUTATIONS = [
         "dh-a-unrotated",
         "standard DH: a not rotated by theta",
         "symne/link_terms.py",
-        "post_p = ct @ np.array([placement.a, 0.0, 0.0]) + np.array([0.0, 0.0, placement.d])",
-        "post_p = np.array([placement.a, 0.0, placement.d])",
+        "post_p = r.add(r.mm(ct, a), d)",
+        "post_p = r.add(a, d)",
         CORE + ("test_builtin_robots.py",),
     ),
     Mutation(
@@ -144,8 +144,8 @@ MUTATIONS = [
         "mdh-a-along-y",
         "modified DH: the offset a along y instead of x",
         "symne/link_terms.py",
-        "                rot_x(placement.alpha),\n                np.array([placement.a, 0.0, 0.0]),\n",
-        "                rot_x(placement.alpha),\n                np.array([0.0, placement.a, 0.0]),\n",
+        "            return alpha, a, z_axis, ct, d\n",
+        "            return alpha, r.vector((0, placement.a, 0)), z_axis, ct, d\n",
         CORE,
     ),
     Mutation(

@@ -298,11 +298,11 @@ def test_dh_link_terms_mirror_kinematics():
 
 
 @pytest.mark.parametrize("seed", [0, 3])
-def test_exact_robot_constants_mirror_kinematics(seed):
+def test_exact_reading_of_constants_matches_float_reading(seed):
     robot = random_robot(np.random.default_rng(seed), 4)
     exact = exact_constants(robot)
     for got, want in zip(exact.joints, chain_constants(robot), strict=True):
-        for mine, theirs in (("rot_const", "r_const"), ("rot_cos", "r_cos"), ("rot_sin", "r_sin")):
+        for mine, theirs in (("r_const", "r_const"), ("r_cos", "r_cos"), ("r_sin", "r_sin")):
             np.testing.assert_allclose(
                 np.array(getattr(got, mine), dtype=float), getattr(want, theirs), atol=1e-12
             )

@@ -1,8 +1,9 @@
 """A concrete robot with exact rational constants: symbolic ``q``, ``qd`` on fixed geometry.
 
 :func:`exact_constants` reads a :class:`~symne.model.Robot` into exact
-rationals, mirroring :func:`symne.link_terms.chain_constants` (tests hold the
-two equal on floats): decimals as written (``0.4`` is ``2/5``), angles that
+rationals through the same :func:`symne.link_terms.joint_constants` as the
+float constants, with an exact reading (:class:`_Reader`) of its numbers:
+decimals as written (``0.4`` is ``2/5``), angles that
 are multiples of ``pi/2`` or have rational half-angle tangents (``2 atan(1/2)``
 has ``cos = 3/5``, ``sin = 4/5``) exactly, axes whose squared norm is a
 rational square exactly.  Anything else is replaced by a rational point of the
@@ -20,9 +21,9 @@ import math
 from dataclasses import dataclass
 from fractions import Fraction
 
-from ..algebra import add, mul, vadd, vscale
 from ..dual import lift_joints
-from ..model import DH, Robot
+from ..link_terms import JointConstants, joint_constants, link_terms
+from ..model import Robot
 from ..recursion import LinkTerms
 from .algebras import Var
 from .problem import Problem
@@ -39,28 +40,6 @@ Mat = tuple
 
 
 @dataclass(frozen=True)
-class ExactJoint:
-    """One joint and its link, exactly, in the link frame.
-
-    The parent-to-link rotation is ``rot_const + cos q rot_cos + sin q rot_sin``
-    (revolute) or ``rot_const`` (prismatic, whose ``to_next`` and ``to_com``
-    grow by ``q axis``), as in :class:`symne.link_terms.JointConstants`.
-    """
-
-    prismatic: bool
-    rot_const: Mat
-    rot_cos: Mat
-    rot_sin: Mat
-    axis: Vec
-    to_next: Vec
-    next_to_com: Vec
-    to_com: Vec
-    mass: Fraction
-    inertia: Mat
-    rotor: Fraction
-
-
-@dataclass(frozen=True)
 class ExactRobot:
     """A robot read into exact rationals.
 
@@ -69,7 +48,7 @@ class ExactRobot:
     """
 
     name: str
-    joints: tuple[ExactJoint, ...]
+    joints: tuple[JointConstants, ...]
     exact: bool
     max_deviation: float
     notes: tuple[str, ...]
@@ -161,6 +140,69 @@ class _Reader:
             self._approximated(where, error)
         return exact
 
+    # --- the reading interface of symne.link_terms.joint_constants ---
+
+    def vector(self, v) -> Vec:
+        return tuple(self.number(x) for x in v)
+
+    def rot_x(self, angle, where: str) -> Mat:
+        return _rot_x(self.angle(angle, where))
+
+    def rot_z(self, angle, where: str) -> Mat:
+        return _rot_z(self.angle(angle, where))
+
+    def placement_rotation(self, placement, where: str) -> Mat:
+        if placement.rotation is None:
+            return _rpy(self, placement.rpy, f"{where}: origin.rpy")
+        return self.rotation(placement.rotation, f"{where}: origin.rotation")
+
+    def inertia(self, link) -> Mat:
+        i = link.inertia
+        tensor = tuple(
+            tuple(self.number(x) for x in row)
+            for row in ((i.ixx, i.ixy, i.ixz), (i.ixy, i.iyy, i.iyz), (i.ixz, i.iyz, i.izz))
+        )
+        r_in = (
+            _rpy(self, link.inertia_rpy, f"link {link.name!r}: inertia_rpy")
+            if link.inertia_rotation is None
+            else self.rotation(link.inertia_rotation, f"link {link.name!r}: inertia_rotation")
+        )
+        return _mm(_mm(r_in, tensor), _t(r_in))
+
+    def rotor(self, joint) -> Fraction:
+        return self.number(joint.gear_ratio) ** 2 * self.number(joint.rotor_inertia)
+
+    def finish(self, a):
+        return a
+
+    def eye(self) -> Mat:
+        return _I3
+
+    def zeros(self) -> Vec:
+        return (Fraction(0),) * 3
+
+    def zero_matrix(self) -> Mat:
+        return (self.zeros(),) * 3
+
+    def skew(self, v) -> Mat:
+        return _skew(v)
+
+    def t(self, a) -> Mat:
+        return _t(a)
+
+    def mm(self, a, b):
+        """Matrix times matrix, or matrix times vector."""
+        return _mv(a, b) if not isinstance(b[0], tuple) else _mm(a, b)
+
+    def add(self, a, b):
+        return _map2(a, b, lambda x, y: x + y)
+
+    def sub(self, a, b):
+        return _map2(a, b, lambda x, y: x - y)
+
+    def neg(self, a):
+        return tuple(tuple(-x for x in row) for row in a) if isinstance(a[0], tuple) else tuple(-x for x in a)
+
     def _approximated(self, where: str, error: float):
         self.notes.append(f"{where}: rationalised within {error:.1e}")
         self.deviation = max(self.deviation, error)
@@ -222,12 +264,13 @@ def _t(a: Mat) -> Mat:
     return tuple(tuple(a[j][i] for j in range(3)) for i in range(3))
 
 
-def _madd(a: Mat, b: Mat, sign=1) -> Mat:
-    return tuple(tuple(a[i][j] + sign * b[i][j] for j in range(3)) for i in range(3))
-
-
-def _vadd(a: Vec, b: Vec, sign=1) -> Vec:
-    return tuple(x + sign * y for x, y in zip(a, b, strict=True))
+def _map2(a, b, op):
+    """``op`` entry by entry on two vectors or two matrices."""
+    if isinstance(a[0], tuple):
+        return tuple(
+            tuple(op(x, y) for x, y in zip(ra, rb, strict=True)) for ra, rb in zip(a, b, strict=True)
+        )
+    return tuple(op(x, y) for x, y in zip(a, b, strict=True))
 
 
 def _skew(v: Vec) -> Mat:
@@ -256,88 +299,11 @@ def _rpy(reader: _Reader, rpy, where: str) -> Mat:
     return _mm(_rot_z(yaw), _mm(_rot_y(pitch), _rot_x(roll)))
 
 
-def _frames(reader: _Reader, placement, where: str):
-    """Exact ``(R_pre, p_pre, axis, R_post, p_post)``, as in ``symne.link_terms``."""
-    zero3 = (Fraction(0),) * 3
-    z = (Fraction(0), Fraction(0), Fraction(1))
-    if isinstance(placement, DH):
-        ca_sa = reader.angle(placement.alpha, f"{where}: dh.alpha")
-        ct_st = reader.angle(placement.theta, f"{where}: dh.theta")
-        a, d = reader.number(placement.a), reader.number(placement.d)
-        if placement.modified:
-            return (
-                _rot_x(ca_sa),
-                (a, Fraction(0), Fraction(0)),
-                z,
-                _rot_z(ct_st),
-                (Fraction(0), Fraction(0), d),
-            )
-        post_r = _mm(_rot_z(ct_st), _rot_x(ca_sa))
-        post_p = _vadd(_mv(_rot_z(ct_st), (a, Fraction(0), Fraction(0))), (Fraction(0), Fraction(0), d))
-        return _I3, zero3, z, post_r, post_p
-    rotation = (
-        _rpy(reader, placement.rpy, f"{where}: origin.rpy")
-        if placement.rotation is None
-        else reader.rotation(placement.rotation, f"{where}: origin.rotation")
-    )
-    return (
-        rotation,
-        tuple(reader.number(x) for x in placement.xyz),
-        reader.unit(placement.axis, f"{where}: axis"),
-        _I3,
-        zero3,
-    )
-
-
 def exact_constants(robot: Robot) -> ExactRobot:
     """The robot's per-joint constants as exact rationals (see the module notes)."""
     reader = _Reader()
-    frames = [_frames(reader, j.placement, f"joint {k + 1} ({j.name!r})") for k, j in enumerate(robot.joints)]
-    joints = []
-    for k, joint in enumerate(robot.joints):
-        r_pre, _, axis, r_post, p_post = frames[k]
-        base = _mm(_t(r_post), _t(r_pre))  # parent -> link at q = 0
-        a = _mv(_t(r_post), axis)
-        if joint.type == "revolute":
-            # Turning by q about the link-frame axis a: (I - s [a]x + (1 - c)[a]x^2) base.
-            ka = _skew(a)
-            ka2 = _mm(ka, ka)
-            rot_const = _mm(_madd(_I3, ka2), base)
-            rot_cos = _mm(tuple(tuple(-x for x in row) for row in ka2), base)
-            rot_sin = _mm(tuple(tuple(-x for x in row) for row in ka), base)
-        else:
-            zero = tuple((Fraction(0),) * 3 for _ in range(3))
-            rot_const, rot_cos, rot_sin = base, zero, zero
-        joint_to_origin = _mv(_t(r_post), p_post)
-        next_point = frames[k + 1][1] if k + 1 < len(frames) else (Fraction(0),) * 3
-        link = joint.link
-        com = tuple(reader.number(x) for x in link.com)
-        i = link.inertia
-        tensor = tuple(
-            tuple(reader.number(x) for x in row)
-            for row in ((i.ixx, i.ixy, i.ixz), (i.ixy, i.iyy, i.iyz), (i.ixz, i.iyz, i.izz))
-        )
-        r_in = (
-            _rpy(reader, link.inertia_rpy, f"link {link.name!r}: inertia_rpy")
-            if link.inertia_rotation is None
-            else reader.rotation(link.inertia_rotation, f"link {link.name!r}: inertia_rotation")
-        )
-        joints.append(
-            ExactJoint(
-                prismatic=joint.type == "prismatic",
-                rot_const=rot_const,
-                rot_cos=rot_cos,
-                rot_sin=rot_sin,
-                axis=a,
-                to_next=_vadd(next_point, joint_to_origin),
-                next_to_com=_vadd(com, next_point, -1),
-                to_com=_vadd(com, joint_to_origin),
-                mass=reader.number(link.mass),
-                inertia=_mm(_mm(r_in, tensor), _t(r_in)),
-                rotor=reader.number(joint.gear_ratio) ** 2 * reader.number(joint.rotor_inertia),
-            )
-        )
-    return ExactRobot(robot.name, tuple(joints), not reader.notes, reader.deviation, tuple(reader.notes))
+    joints = joint_constants(robot, reader)
+    return ExactRobot(robot.name, joints, not reader.notes, reader.deviation, tuple(reader.notes))
 
 
 # --- the formulation -----------------------------------------------------------------------
@@ -345,40 +311,7 @@ def exact_constants(robot: Robot) -> ExactRobot:
 
 def robot_link_terms(robot: ExactRobot, alg, cos, sin, q) -> list[LinkTerms]:
     """Link terms of ``robot`` at ``(cos q_i, sin q_i)`` (revolute) or ``q_i`` (prismatic), any scalars."""
-
-    def vec(v):
-        return tuple(alg.const(x) for x in v)
-
-    def mat(m):
-        return tuple(vec(row) for row in m)
-
-    out = []
-    for jc, c, s, qi in zip(robot.joints, cos, sin, q, strict=True):
-        to_next, to_com = vec(jc.to_next), vec(jc.to_com)
-        if jc.prismatic:
-            rotation = mat(jc.rot_const)
-            slide = vscale(qi, vec(jc.axis))
-            to_next, to_com = vadd(to_next, slide), vadd(to_com, slide)
-        else:
-            k0, kc, ks = mat(jc.rot_const), mat(jc.rot_cos), mat(jc.rot_sin)
-            rotation = tuple(
-                tuple(add(add(k0[r][col], mul(kc[r][col], c)), mul(ks[r][col], s)) for col in range(3))
-                for r in range(3)
-            )
-        out.append(
-            LinkTerms(
-                rotation=rotation,
-                axis=vec(jc.axis),
-                prismatic=jc.prismatic,
-                to_next=to_next,
-                next_to_com=vec(jc.next_to_com),
-                to_com=to_com,
-                mass=alg.const(jc.mass),
-                inertia=mat(jc.inertia),
-                rotor=alg.const(jc.rotor),
-            )
-        )
-    return out
+    return link_terms(robot.joints, q, cos, sin, convert=alg.const)
 
 
 @dataclass(frozen=True)
