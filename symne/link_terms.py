@@ -1,8 +1,11 @@
 """From a robot model and a configuration to the recursion's per-link terms.
 
-:func:`chain_constants` turns each joint's placement into float constants once;
-:func:`link_terms` then builds the :class:`~symne.recursion.LinkTerms` at a
-configuration for any scalar type.  A revolute joint's rotation is affine in
+:func:`joint_constants` turns each joint's placement into constants once, in
+the number type of a *reading* (:class:`FloatReading` for floats; the exact
+rational one is :class:`symne.verify.robot_chain._Reader`), and
+:func:`chain_constants` caches the float reading; :func:`link_terms` then
+builds the :class:`~symne.recursion.LinkTerms` at a configuration for any
+scalar type.  A revolute joint's rotation is affine in
 ``cos q`` and ``sin q`` (Rodrigues' formula), so the caller supplies those two
 scalars per joint: NumPy cosines for a batch, ``sympy.cos(q)`` for symbols,
 dual numbers for time derivatives.
