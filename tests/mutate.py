@@ -89,9 +89,9 @@ MUTATIONS = [
         "urdf-inertial-rpy",
         "URDF inertial rpy ignored",
         "symne/loaders/urdf_loader.py",
-        "        inertia_rpy=inertial.rpy,",
-        "        inertia_rpy=(0.0, 0.0, 0.0),",
-        ("test_loaders.py", "test_pinocchio.py", "test_cli_robots.py"),
+        "inertia=Inertia(**moments), rotation=rpy_matrix(rpy), rpy=rpy)",
+        "inertia=Inertia(**moments), rotation=rpy_matrix((0.0, 0.0, 0.0)), rpy=(0.0, 0.0, 0.0))",
+        ("test_loaders.py", "test_pinocchio.py", "test_cli_robots.py", "test_real_robots.py"),
     ),
     Mutation(
         "float-digits",
