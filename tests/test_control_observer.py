@@ -71,14 +71,18 @@ def test_wrong_velocity_term_is_caught():
     assert np.abs(result.residual).max() > 1.0
 
 
-def test_constant_external_torque_is_reached_as_one_minus_exp():
+@pytest.mark.parametrize("backend", [None, "auto"])
+def test_constant_external_torque_is_reached_as_one_minus_exp(backend):
     """u_f constant from t_f: r_i(t) = u_f,i (1 - (1 + K_i dt)^-k) exactly in discrete time (to 2e-5
-    relative), and within 0.2 K_i dt relative of the continuous 1 - exp(-K_i t)."""
+    relative), and within 0.2 K_i dt relative of the continuous 1 - exp(-K_i t).
+
+    An analytic oracle, on every route: the library's Python observer (``None``) and the default
+    (``"auto"``: the compiled C step), so a wrong update in either is caught here."""
     dt, t_f = 1e-3, 0.05
     gains = np.array([20.0, 30.0, 40.0, 50.0, 60.0, 80.0, 100.0])
     u_f = np.array([3.0, -5.0, 2.0, 4.0, -1.5, 1.0, 0.5])
     log = _closed_loop(0.3, dt, faults=(ConstantTorque(u_f, t_f),))
-    r = MomentumObserver(ROBOT, gains, dt).run(log.q, log.qd, log.u).residual
+    r = MomentumObserver(ROBOT, gains, dt, backend=backend).run(log.q, log.qd, log.u).residual
     k = np.round((log.time - t_f) / dt)
     after = k >= 0
     tau = np.where(after, k, 0)[:, None]
