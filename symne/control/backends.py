@@ -28,6 +28,7 @@ import types
 import warnings
 
 from .. import dynamics
+from ..errors import ArgumentError, ArgumentTypeError
 from ..model import Robot
 
 __all__ = [
@@ -71,7 +72,7 @@ class LibraryDynamics:
 
     def __init__(self, robot: Robot, ctqd: str = "dual", variant: str = "0001"):
         if ctqd not in ("dual", "sweeps"):
-            raise ValueError(f"ctqd: expected 'dual' or 'sweeps', got {ctqd!r}")
+            raise ArgumentError(f"ctqd: expected 'dual' or 'sweeps', got {ctqd!r}")
         self.robot = robot
         self.ctqd = ctqd
         self.variant = variant
@@ -158,16 +159,16 @@ def resolve_backend(robot: Robot, backend, needs, ctqd: str = "dual", variant: s
     if backend is None:
         return LibraryDynamics(robot, ctqd=ctqd, variant=variant)
     if isinstance(backend, str):
-        raise ValueError(f"backend: expected 'auto', None or a dynamics backend, got {backend!r}")
+        raise ArgumentError(f"backend: expected 'auto', None or a dynamics backend, got {backend!r}")
     label = getattr(backend, "__name__", type(backend).__name__)
     missing = [name for name in needs if not callable(getattr(backend, name, None))]
     if missing:
-        raise TypeError(
+        raise ArgumentTypeError(
             f"backend: {label} has no function {', '.join(missing)} (expected {', '.join(needs)})"
         )
     dof = getattr(backend, "DOF", None)  # generated modules say how many joints they were made for
     if isinstance(dof, int) and dof != robot.dof:
-        raise ValueError(f"backend: {label} is for {dof} joints, the robot {robot.name} has {robot.dof}")
+        raise ArgumentError(f"backend: {label} is for {dof} joints, the robot {robot.name} has {robot.dof}")
     return backend
 
 
@@ -186,7 +187,7 @@ def load_generated_backend(robot_name: str, target: str = "c", root=None) -> typ
         With a one-line message saying how to generate it.
     """
     if target not in ("c", "numpy"):
-        raise ValueError(f"target: expected 'c' or 'numpy', got {target!r}")
+        raise ArgumentError(f"target: expected 'c' or 'numpy', got {target!r}")
     name = f"generated.{robot_name}.{target}_backend"
     try:
         try:
