@@ -128,6 +128,11 @@ def _lock(items) -> dict:
     return out
 
 
+def robot_options_given(robot_choice) -> bool:
+    """True if any of ``--base``, ``--tip``, ``--gravity`` or ``--lock`` was given."""
+    return any(v not in (None, ()) for v in robot_choice.values())
+
+
 def load_cli_robot(robot, base=None, tip=None, gravity_text=None, lock_items=()):
     """The robot of a command: ``symne.load_robot`` with the shared options."""
     from ..loaders import load_robot

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import click
 
-from ._common import UserError, load_cli_robot, robot_options
+from ._common import UserError, load_cli_robot, robot_options, robot_options_given
 
 # Raw closed form of a dense random chain: 360 000 operations in C at N = 5
 # (20 s to derive, minutes to compile), 3.5 million at N = 6 (6 min to derive).
@@ -184,7 +184,7 @@ def bench(
         work_dir=keep_dir,
     )
     chain_options = replace(options, raw_max_dof=CHAIN_RAW_MAX_DOF if raw_max_dof is None else raw_max_dof)
-    if robot is None and any(v not in (None, ()) for v in robot_choice.values()):
+    if robot is None and robot_options_given(robot_choice):
         raise UserError("--base, --tip, --gravity and --lock: apply to a ROBOT")
     robots = ([load_cli_robot(robot, **robot_choice)] if robot is not None else []) + [
         (random_dh_robot(n, seed), chain_options) for n in dofs

@@ -6,7 +6,7 @@ import time
 
 import click
 
-from ._common import load_cli_robot, robot_options
+from ._common import load_cli_robot, robot_options, robot_options_given
 
 
 @click.command()
@@ -65,7 +65,7 @@ def codegen(robot, out_dir, targets, variant, christoffel, no_cse, quiet, **robo
 
     start = time.perf_counter()
     # With chain options the robot is loaded here; without, by name, so the package can name its source.
-    if any(v not in (None, ()) for v in robot_choice.values()):
+    if robot_options_given(robot_choice):
         robot = load_cli_robot(robot, **robot_choice)
 
     def progress(step, total, label):

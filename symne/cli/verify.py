@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from ..verify.engines import BACKENDS, ENGINES, FORMULATIONS
-from ._common import UserError, load_cli_robot, robot_options
+from ._common import UserError, load_cli_robot, robot_options, robot_options_given
 
 
 def _check_certificate(path: str, as_json: bool) -> int:
@@ -135,7 +135,7 @@ def verify(
     # Everything else (joint letters, dof against joints, robot against the
     # chain options, jobs, trials, variants) is checked by verify_variants,
     # whose one-line errors the CLI prints as they are.
-    if robot is None and any(v not in (None, ()) for v in robot_choice.values()):
+    if robot is None and robot_options_given(robot_choice):
         raise UserError("--base, --tip, --gravity and --lock: apply with --robot")
     model = load_cli_robot(robot, **robot_choice) if robot is not None else None
 
