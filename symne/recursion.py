@@ -90,7 +90,7 @@ def _mixed_axis(weight, pair, s0, v0, s1, v1, z):
     return cross(vadd(vscale(mul(c0, s0), v0), vscale(mul(c1, s1), v1)), z)
 
 
-def _pairs(v: Variant, constant):
+def variant_pairs(v: Variant, constant):
     """Per bit, the scalars ``(1 - b, b)`` of a fractional weight ``b`` (``None`` for 0 and 1)."""
     out, made = [], {}
     for b in v.weights:
@@ -106,6 +106,77 @@ def _pairs(v: Variant, constant):
 
 def _at(values, i):
     return None if values is None else values[i]
+
+
+def forward_step(link: LinkTerms, v: Variant, pair, w, w_a, dw, acc, qd_i, qd_a_i, qdd_i):
+    """One link of the forward recursion: the parent's ``w, w_a, dw, acc`` (in its frame) to this link's.
+
+    ``v`` and ``pair`` are the sweep's variant and its weights (:func:`variant_pairs`);
+    ``acc`` is the acceleration of joint point ``P_i``.  Returns ``(w, w_a, dw, acc, acc_com)``
+    in this link's frame: ``acc`` is now that of ``P_{i+1}``, ``acc_com`` that of the centre of mass.
+    :func:`ne_star_sweep` calls it for each link; code generation runs it on a generic link.
+    """
+    z = link.axis
+    w_prev = matvec(link.rotation, w)
+    w_a_prev = matvec(link.rotation, w_a)
+    dw = matvec(link.rotation, dw)
+    acc = matvec(link.rotation, acc)  # acceleration of P_i, now in frame i
+
+    # The term qd_i * (w x z), from the axis z turning with the parent
+    # link; bit i1 picks which velocity turns it (AAR' for revolute joints).
+    turning_axis = _mixed_axis(v.aar, pair[0], qd_i, w_a_prev, qd_a_i, w_prev, z)
+
+    if link.prismatic:
+        w, w_a = w_prev, w_a_prev
+        # Sliding along a turning axis: 2 qd_i (w x z) splits into the
+        # turning-axis term above and w x (qd_i z) from the sliding
+        # velocity, whose factors follow bit i2 as in LAR'.
+        sliding = _mixed_axis(v.origin, pair[1], qd_a_i, w, qd_i, w_a, z)
+        linear = vadd(vscale(qdd_i, z), turning_axis, sliding)
+    else:
+        w = vadd(w_prev, vscale(qd_i, z))
+        w_a = vadd(w_a_prev, vscale(qd_a_i, z))
+        dw = vadd(dw, vscale(qdd_i, z), turning_axis)
+        linear = None
+    w_dot_w_a = dot(w, w_a) if pair[1] or pair[2] else None
+
+    # LAR': acceleration of the next joint point P_{i+1}.
+    r = link.to_next
+    acc = vadd(acc, linear, cross(dw, r), _quadratic(w, w_a, r, v.origin, pair[1], w_dot_w_a))
+    # LAR: acceleration of the centre of mass.
+    rb = link.next_to_com
+    acc_com = vadd(acc, cross(dw, rb), _quadratic(w, w_a, rb, v.com, pair[2], w_dot_w_a))
+    return w, w_a, dw, acc, acc_com
+
+
+def backward_step(link: LinkTerms, v: Variant, pair, nxt, f, tau, w, w_a, alpha, acc_com, qdd_i):
+    """One link of the backward recursion: the wrench on link ``i`` from ``i + 1`` to the one on ``i - 1``.
+
+    ``f, tau`` are in frame ``i + 1`` and ``nxt`` is that frame's rotation (``None`` after the
+    last link); ``w, w_a, alpha, acc_com`` are the link's from :func:`forward_step`.  Returns
+    ``(f, tau, u_i)``: the force and the moment about ``P_i`` in frame ``i``, and the joint's ``u_i``.
+    """
+    f_next = matTvec(nxt, f)
+    tau_next = matTvec(nxt, tau)
+    f = vadd(f_next, vscale(link.mass, acc_com))
+    if v.torque == 0:
+        gyro = cross(w, matvec(link.inertia, w_a))
+    elif v.torque == 1:
+        gyro = cross(w_a, matvec(link.inertia, w))
+    else:
+        c0, c1 = pair[3]
+        t0, t1 = cross(w, matvec(link.inertia, w_a)), cross(w_a, matvec(link.inertia, w))
+        gyro = vscale(c0, vadd(t0, t1)) if c0 is c1 else vadd(vscale(c0, t0), vscale(c1, t1))
+    # TR: moment about the joint point P_i.
+    tau = vadd(
+        tau_next,
+        vneg(cross(f, link.to_com)),
+        cross(f_next, link.next_to_com),
+        matvec(link.inertia, alpha),
+        gyro,
+    )
+    force = f if link.prismatic else tau
+    return f, tau, add(dot(force, link.axis), mul(link.rotor, qdd_i))
 
 
 def ne_star_sweep(
@@ -142,7 +213,7 @@ def ne_star_sweep(
         ``u_i`` for each joint; ``None`` where the result is exactly zero.
     """
     v = Variant(variant)
-    pair = _pairs(v, constant)
+    pair = variant_pairs(v, constant)
     n = len(links)
     omega, omega_a, alpha, acc_com = [None] * n, [None] * n, [None] * n, [None] * n
 
@@ -150,65 +221,17 @@ def ne_star_sweep(
     w = w_a = dw = None
     acc = base_acceleration
     for i, link in enumerate(links):
-        z = link.axis
-        w_prev = matvec(link.rotation, w)
-        w_a_prev = matvec(link.rotation, w_a)
-        dw = matvec(link.rotation, dw)
-        acc = matvec(link.rotation, acc)  # acceleration of P_i, now in frame i
-        qd_i, qd_a_i, qdd_i = _at(qd, i), _at(qd_a, i), _at(qdd, i)
-
-        # The term qd_i * (w x z), from the axis z turning with the parent
-        # link; bit i1 picks which velocity turns it (AAR' for revolute joints).
-        turning_axis = _mixed_axis(v.aar, pair[0], qd_i, w_a_prev, qd_a_i, w_prev, z)
-
-        if link.prismatic:
-            w, w_a = w_prev, w_a_prev
-            # Sliding along a turning axis: 2 qd_i (w x z) splits into the
-            # turning-axis term above and w x (qd_i z) from the sliding
-            # velocity, whose factors follow bit i2 as in LAR'.
-            sliding = _mixed_axis(v.origin, pair[1], qd_a_i, w, qd_i, w_a, z)
-            linear = vadd(vscale(qdd_i, z), turning_axis, sliding)
-        else:
-            w = vadd(w_prev, vscale(qd_i, z))
-            w_a = vadd(w_a_prev, vscale(qd_a_i, z))
-            dw = vadd(dw, vscale(qdd_i, z), turning_axis)
-            linear = None
-        w_dot_w_a = dot(w, w_a) if pair[1] or pair[2] else None
-
-        # LAR': acceleration of the next joint point P_{i+1}.
-        r = link.to_next
-        acc = vadd(acc, linear, cross(dw, r), _quadratic(w, w_a, r, v.origin, pair[1], w_dot_w_a))
-        # LAR: acceleration of the centre of mass.
-        rb = link.next_to_com
-        acc_com[i] = vadd(acc, cross(dw, rb), _quadratic(w, w_a, rb, v.com, pair[2], w_dot_w_a))
+        w, w_a, dw, acc, acc_com[i] = forward_step(
+            link, v, pair, w, w_a, dw, acc, _at(qd, i), _at(qd_a, i), _at(qdd, i)
+        )
         omega[i], omega_a[i], alpha[i] = w, w_a, dw
 
     # Backward recursion: forces and torques, tip to base.
     u = [None] * n
     f = tau = None  # of link i + 1 on link i, in frame i + 1
     for i in range(n - 1, -1, -1):
-        link = links[i]
         nxt = links[i + 1].rotation if i + 1 < n else None
-        f_next = matTvec(nxt, f)
-        tau_next = matTvec(nxt, tau)
-        f = vadd(f_next, vscale(link.mass, acc_com[i]))
-        w, w_a = omega[i], omega_a[i]
-        if v.torque == 0:
-            gyro = cross(w, matvec(link.inertia, w_a))
-        elif v.torque == 1:
-            gyro = cross(w_a, matvec(link.inertia, w))
-        else:
-            c0, c1 = pair[3]
-            t0, t1 = cross(w, matvec(link.inertia, w_a)), cross(w_a, matvec(link.inertia, w))
-            gyro = vscale(c0, vadd(t0, t1)) if c0 is c1 else vadd(vscale(c0, t0), vscale(c1, t1))
-        # TR: moment about the joint point P_i.
-        tau = vadd(
-            tau_next,
-            vneg(cross(f, link.to_com)),
-            cross(f_next, link.next_to_com),
-            matvec(link.inertia, alpha[i]),
-            gyro,
+        f, tau, u[i] = backward_step(
+            links[i], v, pair, nxt, f, tau, omega[i], omega_a[i], alpha[i], acc_com[i], _at(qdd, i)
         )
-        force = f if link.prismatic else tau
-        u[i] = add(dot(force, link.axis), mul(link.rotor, _at(qdd, i)))
     return u
