@@ -10,6 +10,7 @@ from ..errors import ArgumentError
 from ..model import Robot
 from ..packages import forget_package, import_package  # noqa: F401 (their home before symne.packages)
 from ..variants import FACTORIZATIONS, Variant
+from . import looped
 from .output import OutputError, check_output_dir, write_package
 from .render import TARGETS, PackageMeta, identifier, render_package
 from .routines import (
@@ -105,6 +106,7 @@ def render_files(
     progress: Progress | None = None,
     package_dir=None,
     christoffel: str = "recursion",
+    representation: str = "auto",
 ) -> dict[str, str]:
     """The files of the package for ``robot``, in memory: relative file name -> text.
 
@@ -114,11 +116,44 @@ def render_files(
     robot, argument = _robot(robot), _argument(robot, package_dir)
     targets, variant = _targets(targets), _variant(variant)
     christoffel = _christoffel(christoffel, robot)
-    return _render(robot, argument, targets, variant, cse, progress, christoffel=christoffel)[0]
+    return _render(
+        robot,
+        argument,
+        targets,
+        variant,
+        cse,
+        progress,
+        christoffel=christoffel,
+        representation=representation,
+    )[0]
 
 
-def _render(robot, argument, targets, variant, cse, progress, extra_steps=0, christoffel="recursion"):
+def _representation(choice, robot: Robot, christoffel: str) -> str:
+    try:
+        chosen = looped.representation(choice, robot.dof, christoffel)
+    except ValueError as e:
+        raise CodegenError(str(e)) from None
+    if chosen == "looped" and christoffel != "recursion":
+        raise CodegenError(
+            "representation: the looped representation derives the Christoffel C by the recursion"
+        )
+    return chosen
+
+
+def _render(
+    robot,
+    argument,
+    targets,
+    variant,
+    cse,
+    progress,
+    extra_steps=0,
+    christoffel="recursion",
+    representation="auto",
+):
     """Derive and print; ``progress`` sees every stage, plus ``extra_steps`` the caller will report."""
+    if _representation(representation, robot, christoffel) == "looped":
+        return _render_looped(robot, argument, targets, variant, cse, progress, extra_steps)
     specs = catalogue(christoffel)
     derived = sum(1 for spec in specs if not spec.alias)
     total = 1 + derived + len(ROUTINE_NAMES) + 1 + extra_steps
@@ -144,6 +179,26 @@ def _render(robot, argument, targets, variant, cse, progress, extra_steps=0, chr
     return files, stage
 
 
+def _render_looped(robot, argument, targets, variant, cse, progress, extra_steps):
+    """The looped representation (:mod:`symne.codegen.looped`): one generic link per loop body."""
+    specs = catalogue("recursion")
+    total = 2 + len(ROUTINE_NAMES) + 1 + extra_steps
+    step = 0
+
+    def stage(label):
+        nonlocal step
+        step += 1
+        if progress is not None:
+            progress(step, total, label)
+
+    stage(f"loop bodies of {robot.name} ({robot.dof} joints): one generic link of NE* per body")
+    routines, code = looped.looped_routines(robot, variant, specs)
+    stage("print the tables and loops")
+    meta = PackageMeta.of(robot, variant, cse, targets, argument, christoffel="recursion")
+    files = render_package(meta, routines, progress=stage, looped=code)
+    return files, stage
+
+
 def generate_package(
     robot,
     out_dir=None,
@@ -152,6 +207,7 @@ def generate_package(
     cse: bool = True,
     progress: Progress | None = None,
     christoffel: str = "recursion",
+    representation: str = "auto",
 ) -> Path:
     """Generate the standalone NumPy and C code of a robot's dynamics as a Python package.
 
@@ -178,6 +234,10 @@ def generate_package(
         Route of the ``*_christoffel`` routines: NE* with every bit weighted
         1/2 (default, any N), or the Lagrangian closed form from the
         Christoffel symbols of ``M`` (the paper's comparison, N <= 7).
+    representation : {"auto", "unrolled", "looped"}
+        Straight-line code per routine, or loops over per-link constant tables
+        whose bodies are one generic link of NE* (:mod:`symne.codegen.looped`);
+        ``"auto"`` writes loops from ``looped.LOOPED_FROM_DOF`` joints on.
 
     Returns
     -------
@@ -196,11 +256,20 @@ def generate_package(
     targets, variant = _targets(targets), _variant(variant)
     model = _robot(robot)
     christoffel = _christoffel(christoffel, model)
+    _representation(representation, model, christoffel)  # before the expensive part
     out_dir = Path(out_dir) if out_dir is not None else default_out_dir(model)
     check_output_dir(out_dir)  # before the expensive part
     robot, argument = model, _argument(robot, out_dir)
     files, stage = _render(
-        robot, argument, targets, variant, cse, progress, extra_steps=1, christoffel=christoffel
+        robot,
+        argument,
+        targets,
+        variant,
+        cse,
+        progress,
+        extra_steps=1,
+        christoffel=christoffel,
+        representation=representation,
     )
     stage(f"write {out_dir}")
     return write_package(files, out_dir)

@@ -150,13 +150,15 @@ def _view(routine: Routine, meta: PackageMeta) -> dict:
         "argument_names": list(spec.arguments),
         "unused_arguments": [a for a in spec.arguments if a not in routine.used_arguments],
         "shape": shape,
-        "size": len(routine.results),
+        "size": len(routine.results) if routine.body is None else _size(shape),
         "output_description": spec.output_description,
         "ops_before": routine.ops_before_cse,
         "ops_after": routine.ops_after_cse,
         # Print only for the targets asked for: printing is most of the time of a raw closed form.
         "c": _c_view(routine, c) if "c" in meta.targets else None,
-        "numpy": {
+        "numpy": {"body": routine.body["numpy"]}
+        if "numpy" in meta.targets and routine.body is not None
+        else {
             "temporaries": [(t.name, py.doprint(e)) for t, e in routine.temporaries],
             "results": [(idx, py.doprint(e)) for idx, e in zip(indices, routine.results, strict=True)],
         }
@@ -165,7 +167,16 @@ def _view(routine: Routine, meta: PackageMeta) -> dict:
     }
 
 
+def _size(shape) -> int:
+    size = 1
+    for d in shape:
+        size *= d
+    return size
+
+
 def _c_view(routine: Routine, printer) -> dict:
+    if routine.body is not None:  # the looped representation: printed already
+        return {"temporaries": [], "results": [], "split": None, "body": routine.body["c"]}
     temporaries = [(t.name, printer.doprint(e)) for t, e in routine.temporaries]
     results = list(enumerate(printer.doprint(e) for e in routine.results))
     return {
@@ -183,11 +194,13 @@ def _observer_view(meta: PackageMeta, routines: list[Routine]) -> dict | None:
     return observer_step.c_view(meta.prefix, f"{meta.prefix}_{observer_step.ROUTINE}")
 
 
-def render_package(meta: PackageMeta, routines: list[Routine], progress=None) -> dict[str, str]:
+def render_package(meta: PackageMeta, routines: list[Routine], progress=None, looped=None) -> dict[str, str]:
     """The files of the package: relative file name -> text.
 
     ``progress``, if given, is called with a label before each routine is
-    printed and before the files are laid out.
+    printed and before the files are laid out.  ``looped`` is the per-target
+    shared code (tables and kernels) of a looped package
+    (:func:`symne.codegen.looped.looped_routines`).
     """
     env = environment()
     views = []
@@ -206,6 +219,7 @@ def render_package(meta: PackageMeta, routines: list[Routine], progress=None) ->
         },
         "routines": views,
         "observer": _observer_view(meta, routines),
+        "looped": looped,
     }
     jobs = [("package_init.py.j2", "__init__.py")]
     for target in meta.targets:

@@ -73,6 +73,9 @@ class Routine:
         (see :func:`~symne.codegen.expressions.count_ops`).
     cse : bool
         Whether common subexpressions were eliminated (``False`` only for a raw closed form).
+    body : dict of str to str, or None
+        The printed body per target of a routine of the looped representation
+        (:mod:`symne.codegen.looped`), which has no temporaries or results of its own.
     """
 
     spec: RoutineSpec
@@ -83,6 +86,7 @@ class Routine:
     ops_before_cse: int
     ops_after_cse: int
     cse: bool
+    body: dict | None = None
 
     @property
     def name(self) -> str:
