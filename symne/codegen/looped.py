@@ -33,32 +33,61 @@ from dataclasses import dataclass
 
 import symengine as se
 
+from ..algebra import dot, matvec
 from ..dual import Dual, eps_part, lift_joints, real_part
 from ..link_terms import JointConstants, chain_constants, link_terms
 from ..model import Robot
-from ..recursion import backward_step, forward_step, variant_pairs
+from ..recursion import LinkTerms, backward_step, forward_step, variant_pairs
 from ..variants import CHRISTOFFEL, Variant
 from .expressions import count_ops, to_sympy
 from .printers import BatchNumPyPrinter, CPrinter
 from .terms import exact_constant
 
-#: ``representation="auto"`` writes loops from this many joints on: below it the unrolled routines are
-#: smaller than the tables and faster (benchmarks/results/looped.txt measures both around it).
+#: ``representation="auto"`` writes every routine as loops from this many joints on.
 LOOPED_FROM_DOF = 8
+#: ... and the routines that take N sweeps from this many joints on, in a dense chain.
+LOOPED_MATRICES_FROM_DOF = 6
+#: A chain is dense when its links have on average at least this many of their 44 constants other
+#: than 0 and +-1 (a dense 7-joint URDF arm: 43; a random DH chain: 30; the LWR-III's DH table: 5).
+#: Unrolled code folds the trivial constants and the rest into the arithmetic; a loop cannot.
+DENSE_CONSTANTS = 20
+#: The routines that take N sweeps.
+MATRICES = frozenset(
+    {"mass_matrix", "coriolis_matrix_ne", "coriolis_matrix_christoffel", "coriolis_transpose_qd_sweeps"}
+)
 REPRESENTATIONS = ("auto", "unrolled", "looped")
 
 
-def representation(choice: str, dof: int, christoffel: str = "recursion") -> str:
-    """``"unrolled"`` or ``"looped"``: what a package of ``dof`` joints gets for ``choice``.
+def looped_names(choice: str, robot: Robot, christoffel: str = "recursion") -> frozenset:
+    """The routines a package of ``robot`` writes as loops, for ``representation=choice``.
 
-    ``"auto"`` chooses by size (:data:`LOOPED_FROM_DOF`); the closed-form Christoffel routines
-    (N <= 7) are unrolled expressions by nature, so ``christoffel="closed-form"`` stays unrolled.
+    ``"unrolled"``: none; ``"looped"``: all.  ``"auto"`` chooses by size, deterministically: all
+    from :data:`LOOPED_FROM_DOF` joints on; the N-sweep :data:`MATRICES` from
+    :data:`LOOPED_MATRICES_FROM_DOF` joints on in a dense chain (:data:`DENSE_CONSTANTS`); none
+    below.  The closed-form Christoffel routines (``christoffel="closed-form"``, N <= 7) are
+    expressions by nature and stay unrolled.
     """
+    from .routines import BY_RECURSION, ROUTINE_NAMES
+
     if choice not in REPRESENTATIONS:
         raise ValueError(f"representation: expected one of {', '.join(REPRESENTATIONS)}, got {choice!r}")
-    if choice == "auto":
-        return "looped" if dof >= LOOPED_FROM_DOF and christoffel == "recursion" else "unrolled"
-    return choice
+    candidates = frozenset(ROUTINE_NAMES) - (
+        frozenset(BY_RECURSION) if christoffel != "recursion" else frozenset()
+    )
+    if choice == "unrolled":
+        return frozenset()
+    if choice == "looped" or robot.dof >= LOOPED_FROM_DOF:
+        return candidates
+    if robot.dof >= LOOPED_MATRICES_FROM_DOF and _dense(robot):
+        return candidates & MATRICES
+    return frozenset()
+
+
+def _dense(robot: Robot) -> bool:
+    constants = chain_constants(robot)
+    trivial = (0.0, 1.0, -1.0)
+    count = sum(1 for jc in constants for _, _, x in _entries(jc) if x not in trivial)
+    return count >= DENSE_CONSTANTS * len(constants)
 
 
 # --- the generic link -------------------------------------------------------------------------------
@@ -371,13 +400,57 @@ def sweep_kernel(tables, name, qd, qd_a, qdd, variant, gravity=None) -> Kernel:
     return _finish(Kernel(name, arguments, n, program), tables)
 
 
+#: What the column pass keeps of each link in the common (base) frame, and its width.
+_WORLD = {"axis": 3, "to_next": 3, "next_to_com": 3, "to_com": 3, "inertia": 6}
+
+
+def _world_link(kind: int, tables: Tables) -> LinkTerms:
+    """The generic link in the common frame: its vectors and inertia loaded from the column pass."""
+    jc = tables.symbolic(prismatic=kind == 1)
+    sym = {name: [se.Symbol(f"L{name}{k}") for k in range(width)] for name, width in _WORLD.items()}
+    a, b, c, d, e, f = sym["inertia"]
+    return LinkTerms(
+        rotation=None,  # every link in one frame: the recursion's common-frame formulation
+        axis=tuple(sym["axis"]),
+        prismatic=kind == 1,
+        to_next=tuple(sym["to_next"]),
+        next_to_com=tuple(sym["next_to_com"]),
+        to_com=tuple(sym["to_com"]),
+        mass=jc.mass,
+        inertia=((a, b, c), (b, d, e), (c, e, f)),
+        rotor=jc.rotor,
+    )
+
+
+def _world_loads():
+    out, offset = [], 0
+    for name, width in _WORLD.items():
+        out += [(f"L{name}{k}", ("L", "i", offset + k)) for k in range(width)]
+        offset += width
+    return out
+
+
+def _to_world(frame, link: LinkTerms):
+    """The link's vectors and inertia turned by ``frame`` (link frame to base frame), in ``_WORLD`` order."""
+
+    def turn(v):
+        return list(matvec(frame, v)) if v is not None else [None] * 3
+
+    rows = [matvec(frame, row) for row in link.inertia]  # (I E^T)^T = E I, by rows of I (symmetric)
+    e_i = [[row[k] for row in rows] for k in range(3)]  # (E I)[k][.]
+    inertia = [dot(e_i[r], frame[c]) for r, c in _INERTIA]  # (E I E^T)[r][c]
+    return turn(link.axis) + turn(link.to_next) + turn(link.next_to_com) + turn(link.to_com) + inertia
+
+
 def column_kernel(tables, name, variant, mass: bool = False) -> Kernel:
     """``C*(q, qd)`` of ``variant`` (or ``M(q)`` with ``mass``), N sweeps sharing the column-free part.
 
-    Column ``j`` is ``NE*_0(q, qd, e_j, 0)`` (``NE_0(q, 0, e_j)`` for ``M``): links before ``j`` are at
-    rest in it, so its forward recursion starts at link ``j``; below ``j`` its backward recursion only
-    transports the wrench.  The rotations (and ``w``, which depends on ``qd`` alone) come from one pass.
-    ``M`` needs rows ``i >= j`` only (symmetric).
+    Column ``j`` is ``NE*_0(q, qd, e_j, 0)`` (``NE_0(q, 0, e_j)`` for ``M``).  One pass over the links
+    computes what no column changes: each link's frame in the base frame, its vectors and inertia
+    turned into that frame and (for ``C``) its angular velocity ``w``.  The columns then run the
+    recursion in that one common frame (``rotation=None``), so no column rotates anything.  Links before
+    ``j`` are at rest in column ``j``, so its forward recursion starts at link ``j``; below ``j`` its
+    backward recursion only carries the wrench down.  ``M`` needs rows ``i >= j`` only (symmetric).
     """
     v = Variant(variant)
     pair = variant_pairs(v, exact_constant)
@@ -385,25 +458,37 @@ def column_kernel(tables, name, variant, mass: bool = False) -> Kernel:
     w_in, wa_in, dw_in, acc_in = _vec("wp"), _vec("wap"), _vec("dwp"), _vec("accp")
     arguments = () if mass else ("qd",)
     one = se.Integer(1)
+    width = sum(_WORLD.values())
+    meaning: dict = {}
 
     def shared(kind):
         link = _Link(tables, kind)
-        stores = [(("R", "i + 1", k), x) for k, x in enumerate(_flat(link.terms.rotation))]
-        loads = link.joint_loads()
+        parent = _mat("Ep")
+        # frame i -> base: E_i = E_{i-1} R_i^T (R_i maps the parent's frame into link i's)
+        rot = link.terms.rotation
+        frame = tuple(tuple(dot(parent[r], rot[c]) for c in range(3)) for r in range(3))
+        loads = link.joint_loads() + [(f"Ep{k}", ("E", "i", k)) for k in range(9)]
+        stores = [(("E", "i + 1", k), x) for k, x in enumerate(_flat(frame))]
+        world = _to_world(frame, link.terms)
+        stores += [(("L", "i", k), x) for k, x in enumerate(world)]
+        # What a column body's symbols of link i are, in this body's terms (for the hoisting below).
+        names = [name for name, _ in _world_loads()]
+        meaning[kind] = {se.Symbol(name): _expr(x) for name, x in zip(names, world, strict=True)}
         if not mass:
             qd_i, l1 = _joint("qd", arguments)
-            w = forward_step(link.terms, v, pair, w_in, None, None, None, qd_i, None, None)[0]
+            wl = _world_link(kind, tables)
+            wl = dataclasses.replace(wl, axis=tuple(world[:3]))
+            w = forward_step(wl, v, pair, w_in, None, None, None, qd_i, None, None)[0]
             loads += l1 + _vec_loads(w_in, "W", "i")
             stores += _vec_stores("W", "i + 1", w)
+            meaning[kind].update({s: _expr(x) for s, x in zip(_vec("wl"), w, strict=True)})
         return _body(loads, stores)
 
     def forward(kind, first):
-        link = _Link(tables, kind)
-        loads = [(s.name, ("R", "i + 1", k)) for k, s in enumerate(_flat(_mat("Rl")))]
-        loads += [("qi", ("q", "i"))] if kind == 1 else []
-        terms = link.with_rotation(_mat("Rl"))
+        wl = _world_link(kind, tables)
+        loads = _world_loads()
         if mass:
-            wa_o, qdd_i, qd_a_i, qd_i, w = None, one if first else None, None, None, None
+            qd_i, qd_a_i, qdd_i, w = None, None, one if first else None, None
             dw, acc, wa = (None, None, None) if first else (dw_in, acc_in, None)
         else:
             qd_i, l1 = _joint("qd", arguments)
@@ -414,7 +499,7 @@ def column_kernel(tables, name, variant, mass: bool = False) -> Kernel:
             loads += _vec_loads(dw_in, "dw", "carry") + _vec_loads(acc_in, "acc", "carry")
             if not mass:
                 loads += _vec_loads(wa_in, "wa", "carry")
-        _, wa_o, dw_o, acc_o, acc_com = forward_step(terms, v, pair, w, wa, dw, acc, qd_i, qd_a_i, qdd_i)
+        _, wa_o, dw_o, acc_o, acc_com = forward_step(wl, v, pair, w, wa, dw, acc, qd_i, qd_a_i, qdd_i)
         stores = _vec_stores("DW", "i", dw_o) + _vec_stores("AC", "i", acc_com)
         stores += _vec_stores("dw", "carry", dw_o) + _vec_stores("acc", "carry", acc_o)
         if not mass:
@@ -422,11 +507,9 @@ def column_kernel(tables, name, variant, mass: bool = False) -> Kernel:
         return _body(loads, stores)
 
     def backward(kind, active, diagonal=False):
-        link = _Link(tables, kind)
-        nxt, f_in, tau_in = _mat("Rn"), _vec("fp"), _vec("taup")
-        loads = [(f"Rn{k}", ("R", "i + 2", k)) for k in range(9)]
-        loads += [("qi", ("q", "i"))] if kind == 1 else []
-        loads += _vec_loads(f_in, "f", "carry") + _vec_loads(tau_in, "tau", "carry")
+        wl = _world_link(kind, tables)
+        f_in, tau_in = _vec("fp"), _vec("taup")
+        loads = _world_loads() + _vec_loads(f_in, "f", "carry") + _vec_loads(tau_in, "tau", "carry")
         w = wa = alpha = acc_com = None
         if active:
             w_l, wa_l, al, acl = _vec("wl"), _vec("wal"), _vec("al"), _vec("acl")
@@ -436,9 +519,7 @@ def column_kernel(tables, name, variant, mass: bool = False) -> Kernel:
                 loads += _vec_loads(w_l, "W", "i + 1") + _vec_loads(wa_l, "WA", "i")
                 w, wa = w_l, wa_l
         qdd_i = one if diagonal else None
-        f, tau, u = backward_step(
-            link.with_rotation(_mat("Rl")), v, pair, nxt, f_in, tau_in, w, wa, alpha, acc_com, qdd_i
-        )
+        f, tau, u = backward_step(wl, v, pair, None, f_in, tau_in, w, wa, alpha, acc_com, qdd_i)
         stores = _vec_stores("f", "carry", f) + _vec_stores("tau", "carry", tau)
         stores += [(("out", "i", "j"), u)]
         if mass:
@@ -446,7 +527,7 @@ def column_kernel(tables, name, variant, mass: bool = False) -> Kernel:
         return _body(loads, stores)
 
     k = _per_kind
-    arrays = {"R": (n + 2, 9), "DW": (n, 3), "AC": (n, 3)}
+    arrays = {"E": (n + 1, 9), "L": (n, width), "DW": (n, 3), "AC": (n, 3)}
     if not mass:
         arrays.update({"W": (n + 1, 3), "WA": (n, 3)})
     carried = (
@@ -468,14 +549,91 @@ def column_kernel(tables, name, variant, mass: bool = False) -> Kernel:
             ("loop", "i", n - 1, "j - 1", -1, k(tables, lambda kind: backward(kind, True))),
             ("loop", "i", "j - 1", -1, -1, k(tables, lambda kind: backward(kind, False))),
         ]
+    first_pass = k(tables, shared)
+    hoisted = _hoist(first_pass, [st[-1] for st in column if st[0] in ("loop", "body")], meaning)
+    if hoisted:
+        arrays["H"] = (n, hoisted)
     program = [
         ("arrays", arrays),
-        ("zero", ("R", n + 1)),
+        ("identity", ("E", 0)),
         *([("zero", ("W", 0))] if not mass else []),
-        ("loop", "i", 0, n, 1, k(tables, shared)),
+        ("loop", "i", 0, n, 1, first_pass),
         ("loop", "j", 0, n, 1, column),
     ]
     return _finish(Kernel(name, arguments, n * n, program), tables)
+
+
+#: Loads a column body may hoist: what depends on the link and on ``q, qd`` but not on the column.
+_INVARIANT_PLACES = ("L", "W", "arg", "q")
+
+
+def _hoist(first_pass: dict, column_bodies: list, meaning: dict) -> int:
+    """Move what the column bodies compute from column-free values alone into the first pass.
+
+    In every column body (per joint kind), each largest subexpression whose symbols are all
+    column-free (the link's constants and vectors in the common frame, its ``w``, ``qd_i``) becomes
+    a load of ``H[i][k]``, and the first pass stores ``H[i][k]``, computed from its own expressions
+    (``meaning``).  Sums and products keep their column-dependent terms and factors in the body.
+    The arithmetic is the same, moved: it is done once per link instead of once per column.
+    Returns the width of ``H`` (0: nothing to hoist).
+    """
+    width = 0
+    for kind, raw_first in first_pass.items():
+        hoister = _Hoister()
+        for bodies in column_bodies:
+            hoister.rewrite(bodies[kind])
+        subs = meaning[kind]
+        raw_first.stores += [(("H", "i", k), e.xreplace(subs)) for k, e in enumerate(hoister.table)]
+        width = max(width, len(hoister.table))
+    return width
+
+
+class _Hoister:
+    """The hoisted expressions of one joint kind's column bodies, each named ``H<k>`` once."""
+
+    def __init__(self):
+        self.table: dict = {}  # expression -> its H symbol, in order of first use
+
+    def name_of(self, e) -> se.Symbol:
+        if e not in self.table:
+            self.table[e] = se.Symbol(f"H{len(self.table)}")
+        return self.table[e]
+
+    def rewrite(self, raw: _Raw) -> None:
+        self.free = {name for name, place in raw.loads if place[0] in _INVARIANT_PLACES}
+        self.memo: dict = {}
+        raw.stores = [(p, self.rebuild(e)) for p, e in raw.stores]
+        used = set()
+        for _, e in raw.stores:
+            used.update(x.name for x in e.free_symbols)
+        raw.loads = [(n, p) for n, p in raw.loads if n in used or p[0] not in _INVARIANT_PLACES]
+        raw.loads += [(h.name, ("H", "i", int(h.name[1:]))) for h in self.table.values() if h.name in used]
+
+    def invariant(self, e) -> bool:
+        if e not in self.memo:
+            if isinstance(e, se.Symbol):
+                self.memo[e] = e.name in self.free or e.name.startswith("T")
+            else:
+                self.memo[e] = all(self.invariant(a) for a in e.args)
+        return self.memo[e]
+
+    def rebuild(self, e):
+        if isinstance(e, (se.Symbol, se.Number)):
+            return e
+        if self.invariant(e):
+            return self.name_of(e)
+        if not isinstance(e, (se.Add, se.Mul)):
+            return e.func(*[self.rebuild(a) for a in e.args])
+        # A sum or product: its column-free terms (factors) together become one hoisted value.
+        fixed = [a for a in e.args if self.invariant(a)]
+        rest = [self.rebuild(a) for a in e.args if not self.invariant(a)]
+        op = se.Add if isinstance(e, se.Add) else se.Mul
+        others = [a for a in fixed if not isinstance(a, se.Number)]
+        if len(others) > 1 or (others and len(fixed) > len(others)):
+            fixed = [self.name_of(op(*fixed))]
+        elif others:
+            fixed = [self.rebuild(others[0])]
+        return op(*fixed, *rest)
 
 
 def dual_momentum_kernel(tables, name) -> Kernel:
@@ -567,7 +725,7 @@ def _pruned(program, live):
             kept = {name: spec for name, spec in st[1].items() if name in live}
             if kept:
                 out.append((op, kept))
-        elif op == "zero":
+        elif op in ("zero", "identity"):
             if st[1][0] in live:
                 out.append(st)
         elif op == "loop" and isinstance(st[5], list):
@@ -759,6 +917,11 @@ class _Emit:
                     lines.append(f"{pad}memset({name}[{row}], 0, sizeof {name}[{row}]);")
                 else:
                     lines.append(f"{pad}{name}[{row}] = [0.0] * {width}")
+            elif op == "identity":
+                name, row = st[1]
+                for k in range(9):
+                    value = "1.0" if k in (0, 4, 8) else "0.0"
+                    lines.append(f"{pad}{name}[{row}][{k}] = {value}{';' if c else ''}")
             elif op == "carry":
                 for name, values in st[1].items():
                     for k, x in enumerate(values):
@@ -949,7 +1112,7 @@ def looped_routines(robot: Robot, variant, specs, progress=None):
         ks, how = glue[spec.name]
         body = {t: "\n".join(e.glue(ks, how, "    ")) for t, e in emit.items()}
         built[spec.name] = Routine(
-            spec=spec,
+            spec=dataclasses.replace(spec, description=(spec.description + " " + _LOOPED_NOTE).strip()),
             shape=OUTPUT_SHAPES[spec.output](n),
             temporaries=(),
             results=(),
@@ -964,6 +1127,9 @@ def looped_routines(robot: Robot, variant, specs, progress=None):
             built[spec.name] = dataclasses.replace(built[spec.alias], spec=spec, body=None)
     code = {t: e.preamble(kernels) for t, e in emit.items()}
     return [built[s.name] for s in specs], code
+
+
+_LOOPED_NOTE = "Written as loops over per-link constant tables (symne/codegen/looped.py)."
 
 
 def _prefix(robot: Robot) -> str:

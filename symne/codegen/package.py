@@ -128,16 +128,11 @@ def render_files(
     )[0]
 
 
-def _representation(choice, robot: Robot, christoffel: str) -> str:
+def _looped(choice, robot: Robot, christoffel: str) -> frozenset:
     try:
-        chosen = looped.representation(choice, robot.dof, christoffel)
+        return looped.looped_names(choice, robot, christoffel)
     except ValueError as e:
         raise CodegenError(str(e)) from None
-    if chosen == "looped" and christoffel != "recursion":
-        raise CodegenError(
-            "representation: the looped representation derives the Christoffel C by the recursion"
-        )
-    return chosen
 
 
 def _render(
@@ -152,9 +147,8 @@ def _render(
     representation="auto",
 ):
     """Derive and print; ``progress`` sees every stage, plus ``extra_steps`` the caller will report."""
-    if _representation(representation, robot, christoffel) == "looped":
-        return _render_looped(robot, argument, targets, variant, cse, progress, extra_steps)
     specs = catalogue(christoffel)
+    in_loops = _looped(representation, robot, christoffel)
     derived = sum(1 for spec in specs if not spec.alias)
     total = 1 + derived + len(ROUTINE_NAMES) + 1 + extra_steps
     step = 0
@@ -173,28 +167,18 @@ def _render(
         how = "CSE" if cse or routes[name] == NE_STAR else "expanded, no CSE"
         stage(f"derive {name} ({routes[name]}, {how})")
 
-    routines = build_routines(dynamics, cse=cse, progress=derive, christoffel=christoffel)
+    def derive_loop(name):
+        stage(f"derive {name} (NE*, loops over per-link tables)")
+
+    unrolled = [name for name in ROUTINE_NAMES if name not in in_loops]
+    routines = build_routines(dynamics, cse=cse, names=unrolled, progress=derive, christoffel=christoffel)
+    code = None
+    if in_loops:
+        loop_specs = [spec for spec in specs if spec.name in in_loops]
+        more, code = looped.looped_routines(robot, variant, loop_specs, progress=derive_loop)
+        by_name = {r.name: r for r in routines + more}
+        routines = [by_name[spec.name] for spec in specs if spec.name in by_name]
     meta = PackageMeta.of(robot, variant, cse, targets, argument, christoffel=christoffel)
-    files = render_package(meta, routines, progress=stage)
-    return files, stage
-
-
-def _render_looped(robot, argument, targets, variant, cse, progress, extra_steps):
-    """The looped representation (:mod:`symne.codegen.looped`): one generic link per loop body."""
-    specs = catalogue("recursion")
-    total = 2 + len(ROUTINE_NAMES) + 1 + extra_steps
-    step = 0
-
-    def stage(label):
-        nonlocal step
-        step += 1
-        if progress is not None:
-            progress(step, total, label)
-
-    stage(f"loop bodies of {robot.name} ({robot.dof} joints): one generic link of NE* per body")
-    routines, code = looped.looped_routines(robot, variant, specs)
-    stage("print the tables and loops")
-    meta = PackageMeta.of(robot, variant, cse, targets, argument, christoffel="recursion")
     files = render_package(meta, routines, progress=stage, looped=code)
     return files, stage
 
@@ -237,7 +221,7 @@ def generate_package(
     representation : {"auto", "unrolled", "looped"}
         Straight-line code per routine, or loops over per-link constant tables
         whose bodies are one generic link of NE* (:mod:`symne.codegen.looped`);
-        ``"auto"`` writes loops from ``looped.LOOPED_FROM_DOF`` joints on.
+        ``"auto"`` chooses by size (:func:`symne.codegen.looped.looped_names`).
 
     Returns
     -------
@@ -256,7 +240,7 @@ def generate_package(
     targets, variant = _targets(targets), _variant(variant)
     model = _robot(robot)
     christoffel = _christoffel(christoffel, model)
-    _representation(representation, model, christoffel)  # before the expensive part
+    _looped(representation, model, christoffel)  # before the expensive part
     out_dir = Path(out_dir) if out_dir is not None else default_out_dir(model)
     check_output_dir(out_dir)  # before the expensive part
     robot, argument = model, _argument(robot, out_dir)
