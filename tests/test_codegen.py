@@ -29,7 +29,7 @@ from reference_models import lagrangian_terms, raw_from_toml
 import symne
 from symne.cli import main
 from symne.codegen import CodegenError, OutputError, generate_package, render_files
-from symne.codegen.check import check_package, find_packages
+from symne.codegen.check import check_package, find_packages, generated_with, regenerate_command
 from symne.codegen.expressions import count_ops, to_sympy
 from symne.codegen.observer_step import c_view
 from symne.codegen.output import write_package
@@ -274,6 +274,7 @@ def _run_cli(capsys, *args):
             "expected a skew-consistent variant (0001, 1110, christoffel), got 0100",
         ),
         (["planar2r", "--variant", "12"], "expected four bits"),
+        (["planar2r", "--representation", "rolled"], "'rolled' is not one of 'auto', 'unrolled', 'looped'"),
     ],
 )
 def test_bad_arguments_give_one_line_and_write_nothing(capsys, tmp_path, args, expected):
@@ -345,6 +346,27 @@ def test_cli_writes_the_targets_asked_for_with_progress_on_stderr(capsys, tmp_pa
     stages = captured.err.strip().splitlines()
     assert stages[0].startswith("[1/") and stages[-1].startswith(f"[{len(stages)}/{len(stages)}] write")
     assert captured.out.startswith("wrote ")
+
+
+def test_cli_representation_is_recorded_and_checked(capsys, tmp_path):
+    """``--representation looped`` writes loops over the per-link table even for a small robot; the
+    choice is recorded in GENERATED_WITH (only when not auto, so auto packages keep their bytes) and
+    the staleness check regenerates with it."""
+    out = tmp_path / "p"
+    code = main(["codegen", "planar2r", "--out", str(out), "--target", "numpy", "--representation", "looped"])
+    capsys.readouterr()
+    assert code == 0
+    text = (out / "numpy_backend.py").read_text()
+    assert "_T = (" in text and "def _k_" in text
+    assert generated_with(out)["representation"] == "looped"
+    assert check_package(out) == []
+    assert "--representation looped" in regenerate_command(out)
+    main(["codegen", "planar2r", "--out", str(out), "--target", "numpy"])
+    capsys.readouterr()
+    assert "representation" not in generated_with(out)
+    assert "_T = (" not in (out / "numpy_backend.py").read_text()
+    with pytest.raises(CodegenError, match="representation: expected one of auto, unrolled, looped"):
+        generate_package("planar2r", tmp_path / "x", representation="rolled")
 
 
 def test_generate_package_errors_are_value_errors_naming_the_argument(tmp_path):

@@ -42,13 +42,21 @@ from ._common import load_cli_robot, robot_options, robot_options_given
     "closed form (the paper's comparison, N <= 7).",
 )
 @click.option(
+    "--representation",
+    type=click.Choice(["auto", "unrolled", "looped"]),
+    default="auto",
+    show_default=True,
+    help="Straight-line code, or loops over per-link tables whose bodies are one link of NE*; auto "
+    "chooses by size (loops from N = 8; the N-sweep matrices from N = 6 in a dense chain).",
+)
+@click.option(
     "--no-cse",
     is_flag=True,
     help="Write the closed-form functions as raw expanded expressions (the paper's MATLAB setting).",
 )
 @click.option("-q", "--quiet", is_flag=True, help="No progress lines on stderr.")
 @robot_options
-def codegen(robot, out_dir, targets, variant, christoffel, no_cse, quiet, **robot_choice):
+def codegen(robot, out_dir, targets, variant, christoffel, representation, no_cse, quiet, **robot_choice):
     """Generate the dynamics of ROBOT (a built-in name or a robot file) as NumPy and C code.
 
     The output is a Python package: numpy_backend (NumPy only), a C99 header and
@@ -80,5 +88,6 @@ def codegen(robot, out_dir, targets, variant, christoffel, no_cse, quiet, **robo
         cse=not no_cse,
         progress=progress,
         christoffel=christoffel,
+        representation=representation,
     )
     click.echo(f"wrote {path} in {time.perf_counter() - start:.1f} s")

@@ -76,6 +76,7 @@ def check_package(package: Path) -> list[str]:
         variant=options["variant"],
         cse=options["cse"],
         christoffel=options.get("christoffel", "recursion"),
+        representation=options.get("representation", "auto"),
         package_dir=package,
     )
     expected = {name: text.encode("utf-8") for name, text in expected.items()}
@@ -105,6 +106,8 @@ def regenerate_command(package: Path) -> str:
         parts.append("--no-cse")
     if options.get("christoffel", "recursion") != "recursion":
         parts += ["--christoffel", options["christoffel"]]
+    if options.get("representation", "auto") != "auto":
+        parts += ["--representation", options["representation"]]
     return " ".join(parts)
 
 

@@ -178,7 +178,9 @@ def _render(
         more, code = looped.looped_routines(robot, variant, loop_specs, progress=derive_loop)
         by_name = {r.name: r for r in routines + more}
         routines = [by_name[spec.name] for spec in specs if spec.name in by_name]
-    meta = PackageMeta.of(robot, variant, cse, targets, argument, christoffel=christoffel)
+    meta = PackageMeta.of(
+        robot, variant, cse, targets, argument, christoffel=christoffel, representation=representation
+    )
     files = render_package(meta, routines, progress=stage, looped=code)
     return files, stage
 

@@ -49,10 +49,18 @@ class PackageMeta:
     cse: bool
     targets: tuple[str, ...]
     christoffel: str = "recursion"  # route of the *_christoffel routines
+    representation: str = "auto"  # unrolled or looped routines (symne/codegen/looped.py)
 
     @classmethod
     def of(
-        cls, robot, variant, cse: bool, targets, argument: str | None = None, christoffel: str = "recursion"
+        cls,
+        robot,
+        variant,
+        cse: bool,
+        targets,
+        argument: str | None = None,
+        christoffel: str = "recursion",
+        representation: str = "auto",
     ) -> PackageMeta:
         """The metadata of a package for ``robot`` (``argument``: how ``codegen.check`` reloads it)."""
         from .. import __version__
@@ -68,6 +76,7 @@ class PackageMeta:
             cse=bool(cse),
             targets=tuple(targets),
             christoffel=christoffel,
+            representation=representation,
         )
 
     @property
