@@ -89,8 +89,22 @@ def christoffel_reference(robot, q, qd):
     return np.einsum("...ijk,...k->...ij", gamma, qd)
 
 
+_REFERENCES: dict = {}
+
+
 def references(robot, seed=2009):
-    """Arguments and independent numeric results for every routine, on STATES random states."""
+    """Arguments and independent numeric results for every routine, on STATES random states.
+
+    Computed once per robot and seed (both backends, several packages of one robot share them);
+    callers must not write into the arrays.
+    """
+    key = (robot.fingerprint(), robot.name, seed)
+    if key not in _REFERENCES:
+        _REFERENCES[key] = _references(robot, seed)
+    return _REFERENCES[key]
+
+
+def _references(robot, seed):
     rng = np.random.default_rng(seed)
     s = random_state(rng, robot, batch=(STATES,))
     q, qd, qdd = s["q"], s["qd"], s["qdd"]
