@@ -17,6 +17,8 @@ import sys
 import threading
 from pathlib import Path
 
+from .errors import SymneError
+
 __all__ = ["MemoryGuard", "MemoryLimitError", "memory_limit", "resident_bytes"]
 
 DEFAULT_GIB = 2.0
@@ -24,8 +26,14 @@ _PAGE = os.sysconf("SC_PAGE_SIZE") if hasattr(os, "sysconf") else 4096
 _GRACE_S = 5.0
 
 
-class MemoryLimitError(RuntimeError):
-    """The computation passed the memory bound and was stopped."""
+class MemoryLimitError(SymneError, RuntimeError):
+    """The computation passed the memory bound and was stopped.
+
+    A :class:`symne.SymneError` (the user chose the bound, or the problem size),
+    and still a ``RuntimeError`` for callers that caught it as one.  The
+    ``symne`` command maps it to its own exit code, 3, not the 2 of other
+    user errors.
+    """
 
 
 def memory_limit() -> int | None:

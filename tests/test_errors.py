@@ -74,3 +74,45 @@ def test_the_cli_prints_a_symne_error_as_one_line_and_exits_2(capsys, argv, word
     out, err = capsys.readouterr()
     assert code == 2 and out == ""
     assert err.startswith("Error: ") and err.count("\n") == 1 and words in err
+
+
+def test_the_memory_bound_and_the_toolbox_errors_are_symne_errors_with_their_old_bases():
+    from symne.bench.toolbox import ToolboxUnavailableError
+    from symne.memory import MemoryLimitError
+
+    assert issubclass(MemoryLimitError, symne.SymneError) and issubclass(MemoryLimitError, RuntimeError)
+    assert issubclass(ToolboxUnavailableError, symne.SymneError)
+
+
+def _group_raising(exc):
+    import click
+
+    @click.group()
+    def group():
+        pass
+
+    @group.command()
+    def boom():
+        raise exc
+
+    return group
+
+
+def test_the_cli_keeps_exit_3_for_the_memory_bound_though_it_is_a_symne_error(capsys):
+    from symne.cli._common import run_main
+    from symne.memory import MemoryLimitError
+
+    code = run_main(
+        _group_raising(MemoryLimitError("symne boom: past the memory bound")), ["boom"], guard=False
+    )
+    assert code == 3 and capsys.readouterr().err == "Error: symne boom: past the memory bound\n"
+
+
+def test_a_toolbox_error_reaching_the_cli_is_one_line_and_exit_2(capsys):
+    from symne.bench.toolbox import ToolboxUnavailableError
+    from symne.cli._common import run_main
+
+    code = run_main(
+        _group_raising(ToolboxUnavailableError("roboticstoolbox not installed")), ["boom"], guard=False
+    )
+    assert code == 2 and capsys.readouterr().err == "Error: roboticstoolbox not installed\n"

@@ -9,14 +9,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import pip_install
+from ..errors import SymneError, pip_install
 from ..model import DH, Robot
 
 __all__ = ["ToolboxUnavailableError", "to_toolbox"]
 
 
-class ToolboxUnavailableError(Exception):
-    """The Robotics Toolbox is not installed, or cannot express this robot; the message says which."""
+class ToolboxUnavailableError(SymneError):
+    """The Robotics Toolbox is not installed, or cannot express this robot; the message says which.
+
+    The benchmark catches it and reports the comparison as skipped; a caller of
+    :func:`to_toolbox` can catch it as any other :class:`symne.SymneError`.
+    """
 
 
 def to_toolbox(robot: Robot):
