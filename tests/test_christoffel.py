@@ -23,7 +23,7 @@ from symne.recursion import ne_star_sweep
 from symne.variants import CHRISTOFFEL, FACTORIZATIONS, SKEW_CONSISTENT, Variant
 from symne.verify import verify_variants
 from symne.verify.algebras import RationalAlgebra
-from symne.verify.certificates import _assignment, _Fixed, random_rational_robot, random_state
+from symne.verify.certificates import _assignment, random_rational_robot, random_state
 from symne.verify.robot_chain import RobotChain, exact_constants
 
 URDF = Path(__file__).parent / "data" / "arm_fixed_offsets.urdf"
@@ -140,8 +140,8 @@ def _exact_sweeps(joints, seed):
     """A random rational robot at a random rational state, as exact link terms, and a second velocity."""
     rng = np.random.default_rng(seed)
     exact = exact_constants(random_rational_robot(joints, rng))
-    alg = RationalAlgebra()
-    problem = RobotChain(exact).build(_Fixed(alg, _assignment(exact, random_state(exact, rng))))
+    alg = RationalAlgebra(_assignment(exact, random_state(exact, rng)))
+    problem = RobotChain(exact).build(alg)
     v = [alg.const_value(Fraction(int(k), 7)) for k in rng.integers(-20, 20, len(joints))]
 
     def c_times(variant, qd, qd_a):

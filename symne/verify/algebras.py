@@ -13,6 +13,11 @@ the checks need (:mod:`symne.verify.checks`), then judges each residual:
 * :class:`~symne.verify.degrees.DegreeAlgebra` -- degree bounds only, for the
   exact engine's Schwartz-Zippel statement.
 
+All four satisfy :class:`Algebra`, the protocol of what the formulations
+(:mod:`~symne.verify.world`, :mod:`~symne.verify.dh`,
+:mod:`~symne.verify.robot_chain`), the recursion (through ``const``) and the
+checks call on them; a test holds each class to it.
+
 Variables come as :class:`Var` specs.  A ``cos``/``sin`` pair shares a
 ``pair`` key and satisfies ``cos^2 + sin^2 = 1``: polynomials are reduced
 modulo those relations, field values are drawn on the circle.
@@ -20,8 +25,10 @@ modulo those relations, field values are drawn on the circle.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
+from typing import Any, Protocol, runtime_checkable
 
 # Larger polynomials than this are abbreviated in witnesses (whole terms kept, the rest counted).
 _DESCRIBE_CHARS = 2000
@@ -83,6 +90,88 @@ class Witness:
             out["trial"] = self.trial
             out["prime"] = self.prime
         return out
+
+
+@runtime_checkable
+class Algebra(Protocol):
+    """The scalar world a verification runs in: what the formulations and the checks call.
+
+    A *scalar* is whatever the algebra computes with (a polynomial, a rational,
+    a batch of residues, a degree bound); ``None`` is an exact zero throughout.
+    A *matrix* or *vector* is the algebra's own container, built from the
+    columns of sweeps of the recursion.  A *term list* is ``(coef, M,
+    transposed)`` triples (matrices) or ``(coef, v)`` pairs (vectors) with
+    small integer ``coef``.
+
+    Attributes
+    ----------
+    kind : str
+        ``"symbolic"``, ``"rational"``, ``"exact"`` (prime fields) or
+        ``"degree"``; the checks skip work a degree bound cannot use.
+    zero : scalar
+        The algebra's zero, for dual numbers' missing ``eps`` parts.
+    """
+
+    kind: str
+    zero: Any
+
+    def values(self, variables: Sequence[Var]) -> dict[str, Any]:
+        """The scalar each variable takes, by name."""
+        ...
+
+    def const(self, x: Fraction | int) -> Any:
+        """An exact rational constant as a scalar (``None`` for 0, a plain ``int`` where it can be)."""
+        ...
+
+    def units(self, n: int) -> list[list[Any]]:
+        """The unit vectors ``e_j`` to sweep, in batches (one per column, or one for all)."""
+        ...
+
+    def matrix(self, columns: Sequence[Sequence[Any]]) -> Any:
+        """The matrix whose columns are the sweeps' results for :meth:`units`."""
+        ...
+
+    def combine(self, terms: Sequence[tuple[int, Any, bool]]) -> Any:
+        """``sum coef * (M or M^T)``."""
+        ...
+
+    def vector(self, values: Sequence[Any]) -> Any:
+        """A vector from one sweep's joint torques."""
+        ...
+
+    def matvec(self, m: Any, v: Any, transposed: bool = False) -> Any:
+        """``M v`` (or ``M^T v``)."""
+        ...
+
+    def vcombine(self, terms: Sequence[tuple[int, Any]]) -> Any:
+        """``sum coef * v``."""
+        ...
+
+    def judge_matrix(
+        self, terms: Sequence[tuple[int, Any, bool]], upper: bool = False, describe: bool = True
+    ) -> Any:
+        """The judgement of ``sum coef * (M or M^T)``: ``None`` if zero, else a witness or a degree bound."""
+        ...
+
+    def judge_vector(self, terms: Sequence[tuple[int, Any]], describe: bool = True) -> Any:
+        """The judgement of ``sum coef * v``, as :meth:`judge_matrix`."""
+        ...
+
+
+def exact_constant(x: Fraction | int, convert, integers: bool = True):
+    """The rule every algebra's ``const`` follows: ``None`` for 0, a plain ``int`` where it can be.
+
+    Plain ints fold in :mod:`symne.algebra` (0, +-1) and mix with every
+    algebra's scalars, so they cost nothing; ``integers=False`` keeps only
+    +-1 as an int (the vectorised algebras, whose own scalar is as cheap).
+    Anything else is ``convert(Fraction(x))``.
+    """
+    x = Fraction(x)
+    if x == 0:
+        return None
+    if x.denominator == 1 and (integers or abs(x.numerator) == 1):
+        return int(x)
+    return convert(x)
 
 
 def circle_pairs(variables):
@@ -239,11 +328,9 @@ class PolyAlgebra(EntryAlgebra):
 
     def const(self, x: Fraction | int):
         """An exact constant; ``None`` for zero, a plain int for integers."""
-        x = Fraction(x)
-        if x == 0:
-            return None
-        if x.denominator == 1:
-            return int(x)
+        return exact_constant(x, self._rational)
+
+    def _rational(self, x: Fraction):
         if not self.rational:
             raise ValueError(f"constant {x}: an integer polynomial ring cannot hold it (use rational=True)")
         if self.backend == "flint":
@@ -312,17 +399,29 @@ def _ordered_names(variables):
 
 
 class RationalAlgebra(EntryAlgebra):
-    """Exact rationals (python-flint ``fmpq``) at given values: certificates."""
+    """Exact rationals (python-flint ``fmpq``) at given values: certificates.
+
+    Parameters
+    ----------
+    assignment : mapping name -> Fraction, optional
+        The values of the variables (as :class:`PrimeFieldAlgebra`'s); needed
+        by :meth:`values`, not for constants.
+    """
 
     kind = "rational"
 
-    def __init__(self):
+    def __init__(self, assignment: Mapping[str, Fraction] | None = None):
         import flint
 
         self._fmpq = flint.fmpq
         self.zero = flint.fmpq(0)
+        self._assignment = assignment
 
-    def values(self, variables, assignment):
+    def values(self, variables: Sequence[Var], assignment: Mapping[str, Fraction] | None = None):
+        """The variables at ``assignment`` (default: the one given to the constructor)."""
+        assignment = self._assignment if assignment is None else assignment
+        if assignment is None:
+            raise ValueError("RationalAlgebra.values: no assignment of the variables given")
         return {v.name: self.const_value(assignment[v.name]) for v in variables}
 
     def const_value(self, x):
@@ -330,12 +429,7 @@ class RationalAlgebra(EntryAlgebra):
         return self._fmpq(x.numerator, x.denominator)
 
     def const(self, x):
-        x = Fraction(x)
-        if x == 0:
-            return None
-        if x.denominator == 1:
-            return int(x)
-        return self._fmpq(x.numerator, x.denominator)
+        return exact_constant(x, self.const_value)
 
     def is_zero(self, x) -> bool:
         return x is None or x == 0

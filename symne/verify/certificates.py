@@ -164,9 +164,8 @@ def skew_witness_mod_p(robot: ExactRobot, state: dict, variant: str):
 def skew_entry(robot: ExactRobot, state: dict, variant: str, i: int, j: int) -> Fraction:
     """Entry ``(i, j)`` (1-based) of ``Mdot - C* - C*^T``, exactly: three sweeps of the recursion."""
     chain = RobotChain(robot)
-    alg = RationalAlgebra()
-    values = _assignment(robot, state)
-    problem = chain.build(_Fixed(alg, values))
+    alg = RationalAlgebra(_assignment(robot, state))
+    problem = chain.build(alg)
     n = problem.dof
 
     def unit(k):
@@ -180,20 +179,6 @@ def skew_entry(robot: ExactRobot, state: dict, variant: str, i: int, j: int) -> 
         return Fraction(0) if x is None else Fraction(int(x.p), int(x.q)) if hasattr(x, "p") else Fraction(x)
 
     return fraction(eps(mdot_col[i - 1])) - fraction(c_col_j[i - 1]) - fraction(c_col_i[j - 1])
-
-
-class _Fixed:
-    """A :class:`RationalAlgebra` whose variables take the given exact values."""
-
-    def __init__(self, alg, values):
-        self._alg, self._values = alg, values
-        self.zero = alg.zero
-
-    def values(self, variables):
-        return self._alg.values(variables, self._values)
-
-    def const(self, x):
-        return self._alg.const(x)
 
 
 def make_certificate(variant: str, joints: str, refutes: str | None = None, planar=False, seed=0, robot=None):

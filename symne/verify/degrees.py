@@ -7,10 +7,9 @@ degree of every residual without working it out by hand.
 
 from __future__ import annotations
 
-from fractions import Fraction
 from itertools import zip_longest
 
-from .algebras import circle_pairs
+from .algebras import circle_pairs, exact_constant
 
 
 class Degree:
@@ -93,12 +92,7 @@ class DegreeAlgebra:
         return {v.name: self._unit(0 if v.role is None else pair_group[v.pair]) for v in variables}
 
     def const(self, x):
-        x = Fraction(x)
-        if x == 0:
-            return None
-        if x.denominator == 1 and abs(x.numerator) == 1:
-            return int(x)
-        return Degree((0,) * self._groups)
+        return exact_constant(x, lambda _: Degree((0,) * self._groups), integers=False)
 
     def units(self, n: int):
         return [[Degree((0,) * self._groups)] * n]

@@ -15,7 +15,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..errors import ArgumentError
-from .algebras import Witness
+from .algebras import Witness, exact_constant
 
 # Primes below 2^31: a product of two residues fits in an int64 before it is
 # reduced, so NumPy does the field arithmetic.  p = 3 (mod 4) keeps -1 a
@@ -170,12 +170,7 @@ class PrimeFieldAlgebra:
         return ModArray(c, self.mod), ModArray(s, self.mod)
 
     def const(self, x):
-        x = Fraction(x)
-        if x == 0:
-            return None
-        if x.denominator == 1 and abs(x.numerator) == 1:
-            return int(x)
-        return ModArray(self._residue(x), self.mod)
+        return exact_constant(x, lambda f: ModArray(self._residue(f), self.mod), integers=False)
 
     # -- matrices: arrays of shape (T, N, N) ---------------------------------------------
 
