@@ -26,6 +26,11 @@ import os
 import sys
 import types
 import warnings
+from collections.abc import Sequence
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .. import dynamics
 from ..errors import ArgumentError, ArgumentTypeError
@@ -33,6 +38,7 @@ from ..model import Robot
 
 __all__ = [
     "AUTO",
+    "DynamicsBackend",
     "LibraryDynamics",
     "auto_backend",
     "resolve_backend",
@@ -41,6 +47,36 @@ __all__ = [
     "BACKEND_FUNCTIONS",
 ]
 
+
+@runtime_checkable
+class DynamicsBackend(Protocol):
+    """What the observer, the controller and the simulator call on a dynamics backend.
+
+    :class:`LibraryDynamics`, a generated ``numpy_backend`` or ``c_backend``
+    module and the result of :func:`symne.compile` all have these functions
+    (each takes one state, shape ``(N,)``; the generated and compiled ones take
+    a batch ``(..., N)`` too).  A caller needs only the ones it calls:
+    :func:`resolve_backend` checks those by name, so a partial backend (just
+    ``mass_matrix`` and ``inverse_dynamics`` for a plant) is fine; an object
+    with all of them is an instance of this protocol.
+    """
+
+    def mass_matrix(self, q: ArrayLike) -> NDArray[np.float64]: ...
+
+    def gravity_torques(self, q: ArrayLike) -> NDArray[np.float64]: ...
+
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]: ...
+
+    def momentum(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]: ...
+
+    def coriolis_transpose_qd(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]: ...
+
+    def passivity_torque(
+        self, q: ArrayLike, qd: ArrayLike, qd_r: ArrayLike, qdd_r: ArrayLike
+    ) -> NDArray[np.float64]: ...
+
+
+#: The functions of :class:`DynamicsBackend`, by name (a test holds the two equal).
 BACKEND_FUNCTIONS = (
     "mass_matrix",
     "gravity_torques",
@@ -80,30 +116,36 @@ class LibraryDynamics:
     def __repr__(self) -> str:
         return f"LibraryDynamics({self.robot.name!r}, ctqd={self.ctqd!r}, variant={self.variant!r})"
 
-    def mass_matrix(self, q):
+    def mass_matrix(self, q: ArrayLike) -> NDArray[np.float64]:
         return dynamics.mass_matrix(self.robot, q)
 
-    def gravity_torques(self, q):
+    def gravity_torques(self, q: ArrayLike) -> NDArray[np.float64]:
         return dynamics.gravity_torques(self.robot, q)
 
-    def inverse_dynamics(self, q, qd, qdd):
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> NDArray[np.float64]:
         return dynamics.rnea(self.robot, q, qd, qdd)
 
-    def momentum(self, q, qd):
+    def momentum(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
         return dynamics.momentum(self.robot, q, qd)
 
-    def coriolis_transpose_qd(self, q, qd):
+    def coriolis_transpose_qd(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
         return dynamics.coriolis_transpose_qd(self.robot, q, qd, method=self.ctqd, variant=self.variant)
 
-    def passivity_torque(self, q, qd, qd_r, qdd_r):
+    def passivity_torque(
+        self, q: ArrayLike, qd: ArrayLike, qd_r: ArrayLike, qdd_r: ArrayLike
+    ) -> NDArray[np.float64]:
         return dynamics.ne_star(self.robot, q, qd, qd_r, qdd_r, variant=self.variant, gravity=True)
 
-    def passivity_torque_christoffel(self, q, qd, qd_r, qdd_r):
+    def passivity_torque_christoffel(
+        self, q: ArrayLike, qd: ArrayLike, qd_r: ArrayLike, qdd_r: ArrayLike
+    ) -> NDArray[np.float64]:
         """The passivity torque with the Christoffel ``C``, as generated packages name it."""
         return dynamics.ne_star(self.robot, q, qd, qd_r, qdd_r, variant="christoffel", gravity=True)
 
 
-def auto_backend(robot: Robot, ctqd: str = "dual", variant: str = "0001"):
+def auto_backend(
+    robot: Robot, ctqd: str = "dual", variant: str = "0001"
+) -> tuple[DynamicsBackend, str, list[str]]:
     """``(backend, label, skipped)`` for ``backend="auto"``: compiled C, else generated NumPy, else library.
 
     ``label`` names what is used ("compiled C", "generated NumPy", "library"); ``skipped`` lists, one
@@ -136,7 +178,9 @@ def auto_backend(robot: Robot, ctqd: str = "dual", variant: str = "0001"):
     return dyn, f"{label} (symne.compile)", skipped
 
 
-def resolve_backend(robot: Robot, backend, needs, ctqd: str = "dual", variant: str = "0001"):
+def resolve_backend(
+    robot: Robot, backend: Any, needs: Sequence[str], ctqd: str = "dual", variant: str = "0001"
+) -> DynamicsBackend:
     """The backend to use: ``backend`` itself once checked, the library's, or the automatic choice.
 
     Parameters
@@ -172,7 +216,9 @@ def resolve_backend(robot: Robot, backend, needs, ctqd: str = "dual", variant: s
     return backend
 
 
-def load_generated_backend(robot_name: str, target: str = "c", root=None) -> types.ModuleType:
+def load_generated_backend(
+    robot_name: str, target: str = "c", root: str | os.PathLike | None = None
+) -> types.ModuleType:
     """Import the generated backend ``generated.<robot_name>.<target>_backend``.
 
     ``symne codegen ROBOT`` writes it into ``generated/ROBOT/``, a package
@@ -205,7 +251,7 @@ def load_generated_backend(robot_name: str, target: str = "c", root=None) -> typ
         ) from exc
 
 
-def generated_fingerprint(module) -> str | None:
+def generated_fingerprint(module: object) -> str | None:
     """The robot fingerprint a generated backend was made from (``FINGERPRINT`` of it or its package)."""
     fingerprint = getattr(module, "FINGERPRINT", None)
     if fingerprint is None and "." in getattr(module, "__name__", ""):
