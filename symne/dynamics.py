@@ -8,7 +8,11 @@ arrays of the batch: the same code either way (:mod:`symne.recursion`).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .dual import eps_part, lift_joints
 from .errors import ArgumentError, ArgumentTypeError
@@ -42,7 +46,7 @@ _CHUNK = 8192
 # --- argument handling ----------------------------------------------------------
 
 
-def _check_robot(robot) -> Robot:
+def _check_robot(robot: object) -> Robot:
     if not isinstance(robot, Robot):
         raise ArgumentTypeError(
             f"robot: expected a symne Robot (see symne.load_robot), got {type(robot).__name__}"
@@ -50,7 +54,9 @@ def _check_robot(robot) -> Robot:
     return robot
 
 
-def check_states(robot: Robot, arrays: dict, finite: bool = True):
+def check_states(
+    robot: Robot, arrays: Mapping[str, ArrayLike], finite: bool = True
+) -> tuple[tuple[int, ...], dict[str, NDArray[np.float64]]]:
     """Validate state arrays; return ``(broadcast shape, {name: float array})``.
 
     The checks, and their one-line errors, of every function here (and of
@@ -83,7 +89,7 @@ def not_finite(name: str) -> ArgumentError:
     return ArgumentError(f"{name}: expected finite values, found NaN or infinity")
 
 
-def _states(robot: Robot, **arrays):
+def _states(robot: Robot, **arrays: ArrayLike) -> tuple[tuple[int, ...], dict[str, list]]:
     """Validate and broadcast state arrays; return ``(batch_shape, {name: columns})``.
 
     Columns are per-joint scalars: Python floats for a single state, flat
@@ -92,7 +98,7 @@ def _states(robot: Robot, **arrays):
     n = robot.dof
     shapes, checked = check_states(robot, arrays)
     batch = shapes[:-1]
-    columns = {}
+    columns: dict[str, list] = {}
     for name, a in checked.items():
         if batch == ():
             columns[name] = [float(x) for x in a]
@@ -102,7 +108,7 @@ def _states(robot: Robot, **arrays):
     return batch, columns
 
 
-def _stack(batch, values, n):
+def _stack(batch: tuple[int, ...], values: Sequence[Any], n: int) -> NDArray[np.float64]:
     """Per-joint results (``None`` is zero) to an array of shape ``batch + (n,)``."""
     size = int(np.prod(batch)) if batch else 1
     out = np.zeros((size, n))
@@ -112,7 +118,7 @@ def _stack(batch, values, n):
     return out.reshape(batch + (n,))
 
 
-def _trig(q_cols):
+def _trig(q_cols: list) -> tuple[list, list]:
     """``(cos q_i, sin q_i)`` per joint, computed once per state or chunk.
 
     By the half-angle forms ``t = tan(q/2)``, ``cos = (1 - t^2)/(1 + t^2)``,
@@ -138,18 +144,22 @@ def _trig(q_cols):
     return cos, sin
 
 
-def _terms(robot, q_cols, trig=None):
+def _terms(robot: Robot, q_cols: list, trig: tuple[list, list] | None = None) -> list:
     cos, sin = trig or _trig(q_cols)
     return link_terms(chain_constants(robot), q_cols, cos, sin)
 
 
-def _dual_terms(robot, q_cols, qd_cols, trig=None):
+def _dual_terms(robot: Robot, q_cols: list, qd_cols: list, trig: tuple[list, list] | None = None) -> list:
     """Link terms on dual numbers whose eps parts are the time derivatives along ``qd``."""
     cos, sin = trig or _trig(q_cols)
     return link_terms(chain_constants(robot), *lift_joints(q_cols, cos, sin, qd_cols))
 
 
-def _evaluate(batch, columns, compute):
+def _evaluate(
+    batch: tuple[int, ...],
+    columns: dict[str, list],
+    compute: Callable[[dict[str, list], tuple[int, ...]], NDArray[np.float64]],
+) -> NDArray[np.float64]:
     """``compute(columns, rows)`` over a whole batch, chunk by chunk; shape ``batch + ...``.
 
     ``compute`` gets per-joint columns and the shape ``rows`` of the states
@@ -171,17 +181,19 @@ def _evaluate(batch, columns, compute):
     return out.reshape(batch + out.shape[1:])
 
 
-def _base_acceleration(robot, gravity: bool):
+def _base_acceleration(robot: Robot, gravity: bool) -> tuple | None:
     if not gravity:
         return None
     return tuple(None if g == 0 else -g for g in robot.gravity)
 
 
-def _unit(n, j):
+def _unit(n: int, j: int) -> list[int | None]:
     return [1 if k == j else None for k in range(n)]
 
 
-def _columns(robot, rows, sweep):
+def _columns(
+    robot: Robot, rows: tuple[int, ...], sweep: Callable[[int], Sequence[Any]]
+) -> NDArray[np.float64]:
     """Matrix whose column j is ``sweep(j)``, shape ``rows + (n, n)``."""
     n = robot.dof
     cols = [_stack(rows, sweep(j), n) for j in range(n)]
@@ -191,7 +203,15 @@ def _columns(robot, rows, sweep):
 # --- public API -------------------------------------------------------------------
 
 
-def ne_star(robot, q, qd, qd_a, qdd, variant="0001", gravity=True):
+def ne_star(
+    robot: Robot,
+    q: ArrayLike,
+    qd: ArrayLike,
+    qd_a: ArrayLike,
+    qdd: ArrayLike,
+    variant: str | Variant = "0001",
+    gravity: bool = True,
+) -> NDArray[np.float64]:
     """The modified Newton-Euler algorithm ``NE*(q, qd, qd_a, qdd)`` (paper, Sect. IV).
 
     Parameters
@@ -222,7 +242,9 @@ def ne_star(robot, q, qd, qd_a, qdd, variant="0001", gravity=True):
     return _evaluate(batch, c, compute)
 
 
-def rnea(robot, q, qd, qdd, gravity=True):
+def rnea(
+    robot: Robot, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, gravity: bool = True
+) -> NDArray[np.float64]:
     """Inverse dynamics by the standard Newton-Euler algorithm: ``M qdd + c + g``.
 
     This is ``NE*`` with ``qd_a = qd`` (every variant agrees there).
@@ -238,7 +260,7 @@ def rnea(robot, q, qd, qdd, gravity=True):
     return _evaluate(batch, c, compute)
 
 
-def mass_matrix(robot, q):
+def mass_matrix(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
     """Joint-space inertia matrix ``M(q)``, column j = ``NE_0(q, 0, e_j)``; shape ``(..., N, N)``.
 
     Includes the reflected rotor inertias on the diagonal.
@@ -254,7 +276,7 @@ def mass_matrix(robot, q):
     return _evaluate(batch, c, compute)
 
 
-def mass_matrix_derivative(robot, q, qd):
+def mass_matrix_derivative(robot: Robot, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
     """Exact ``Mdot = dM/dt`` along ``qd``, by one dual-number sweep per column."""
     _check_robot(robot)
     batch, c = _states(robot, q=q, qd=qd)
@@ -271,7 +293,7 @@ def mass_matrix_derivative(robot, q, qd):
     return _evaluate(batch, c, compute)
 
 
-def gravity_torques(robot, q):
+def gravity_torques(robot: Robot, q: ArrayLike) -> NDArray[np.float64]:
     """Gravity vector ``g(q) = NE_g(q, 0, 0)``."""
     _check_robot(robot)
     batch, c = _states(robot, q=q)
@@ -283,7 +305,7 @@ def gravity_torques(robot, q):
     return _evaluate(batch, c, compute)
 
 
-def coriolis_vector(robot, q, qd):
+def coriolis_vector(robot: Robot, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
     """Coriolis and centrifugal vector ``c(q, qd) = NE_0(q, qd, 0)``."""
     _check_robot(robot)
     batch, c = _states(robot, q=q, qd=qd)
@@ -294,7 +316,9 @@ def coriolis_vector(robot, q, qd):
     return _evaluate(batch, c, compute)
 
 
-def coriolis_matrix(robot, q, qd, variant="0001"):
+def coriolis_matrix(
+    robot: Robot, q: ArrayLike, qd: ArrayLike, variant: str | Variant = "0001"
+) -> NDArray[np.float64]:
     """Coriolis factorization ``C*(q, qd)``; column j is ``NE*_0(q, qd, e_j, 0)``.
 
     For the variants ``0001`` and ``1110``, ``Mdot = C* + C*^T``.  Shape ``(..., N, N)``.
@@ -311,7 +335,7 @@ def coriolis_matrix(robot, q, qd, variant="0001"):
     return _evaluate(batch, c, compute)
 
 
-def momentum(robot, q, qd):
+def momentum(robot: Robot, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
     """Generalized momentum ``p = M(q) qd = NE_0(q, 0, qd)``."""
     _check_robot(robot)
     batch, c = _states(robot, q=q, qd=qd)
@@ -322,7 +346,9 @@ def momentum(robot, q, qd):
     return _evaluate(batch, c, compute)
 
 
-def coriolis_transpose_qd(robot, q, qd, method="dual", variant="0001"):
+def coriolis_transpose_qd(
+    robot: Robot, q: ArrayLike, qd: ArrayLike, method: str = "dual", variant: str | Variant = "0001"
+) -> NDArray[np.float64]:
     """``C^T(q, qd) qd``, the velocity term of the momentum-observer residual.
 
     Parameters
@@ -367,6 +393,13 @@ def coriolis_transpose_qd(robot, q, qd, method="dual", variant="0001"):
     return _evaluate(batch, c, dual if method == "dual" else sweeps)
 
 
-def passivity_torque(robot, q, qd, qd_r, qdd_r, variant="0001"):
+def passivity_torque(
+    robot: Robot,
+    q: ArrayLike,
+    qd: ArrayLike,
+    qd_r: ArrayLike,
+    qdd_r: ArrayLike,
+    variant: str | Variant = "0001",
+) -> NDArray[np.float64]:
     """``M qdd_r + C*(q, qd) qd_r + g`` in one NE* sweep (paper, eq. 25), without the PD terms."""
     return ne_star(robot, q, qd, qd_r, qdd_r, variant=variant, gravity=True)

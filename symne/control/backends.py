@@ -251,7 +251,7 @@ def load_generated_backend(
         ) from exc
 
 
-def generated_fingerprint(module: object) -> str | None:
+def generated_fingerprint(module: Any) -> str | None:
     """The robot fingerprint a generated backend was made from (``FINGERPRINT`` of it or its package)."""
     fingerprint = getattr(module, "FINGERPRINT", None)
     if fingerprint is None and "." in getattr(module, "__name__", ""):

@@ -83,7 +83,7 @@ class Witness:
     prime: int | None = None
 
     def to_dict(self) -> dict:
-        out = {"entry": list(self.entry), "value": self.value}
+        out: dict[str, Any] = {"entry": list(self.entry), "value": self.value}
         if self.terms is not None:
             out["terms"] = self.terms
         if self.prime is not None:
@@ -196,7 +196,7 @@ class EntryAlgebra:
     Subclasses define ``zero``, :meth:`const`, :meth:`is_zero` and :meth:`describe`.
     """
 
-    zero = 0
+    zero: Any = 0
 
     def units(self, n: int):
         """The unit vectors ``e_j`` to sweep, one batch per column."""

@@ -27,7 +27,8 @@ _PRIME_LIMIT = 2**31
 def _primes_3_mod_4(count: int = 64) -> tuple[int, ...]:
     from sympy import prevprime
 
-    out, p = [], _PRIME_LIMIT
+    out: list[int] = []
+    p = _PRIME_LIMIT
     while len(out) < count:
         p = prevprime(p)
         if p % 4 == 3:
