@@ -70,8 +70,8 @@ VARIABLES = [Var("a"), Var("c1", "cos", "1"), Var("s1", "sin", "1")]
 
 
 def _algebras():
-    yield "PolyAlgebra(flint)", PolyAlgebra(VARIABLES, backend="flint", rational=True)
-    yield "PolyAlgebra(sympy)", PolyAlgebra(VARIABLES, backend="sympy", rational=True)
+    yield "PolyAlgebra(flint)", PolyAlgebra(VARIABLES, library="flint", rational=True)
+    yield "PolyAlgebra(sympy)", PolyAlgebra(VARIABLES, library="sympy", rational=True)
     yield (
         "RationalAlgebra",
         RationalAlgebra({"a": Fraction(1, 3), "c1": Fraction(3, 5), "s1": Fraction(4, 5)}),

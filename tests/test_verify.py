@@ -75,10 +75,11 @@ def test_superposition_over_links_agrees_with_the_monolithic_problem(joints):
     assert whole.consistent
 
 
-def test_sympy_backend_agrees_with_flint():
+def test_sympy_polynomials_agree_with_flint():
     flint_report = verify_variants(joints="RPR")
-    sympy_report = verify_variants(joints="RPR", backend="sympy")
-    assert sympy_report.backend == "sympy" and sympy_report.passing == flint_report.passing == PASSING
+    sympy_report = verify_variants(joints="RPR", polynomials="sympy")
+    assert sympy_report.polynomials == "sympy" and flint_report.polynomials == "flint"
+    assert sympy_report.passing == flint_report.passing == PASSING
     assert [r.witness["entry"] if r.witness else None for r in sympy_report.variants] == [
         r.witness["entry"] if r.witness else None for r in flint_report.variants
     ]
@@ -406,12 +407,29 @@ def test_progress_is_reported_for_every_problem_and_variant():
     assert [r.variant for r in report.variants] == ["0001", "0100"] and report.passing == ["0001"]
 
 
-def test_sympy_backend_reduces_circle_relations_like_flint():
-    """DH rows and a concrete robot: both backends reduce modulo cos^2 + sin^2 = 1 to the same verdicts."""
+def test_sympy_polynomials_reduce_circle_relations_like_flint():
+    """DH rows and a concrete robot: flint and SymPy reduce modulo cos^2 + sin^2 = 1 to the same verdicts."""
     for kwargs in ({"joints": "RP", "formulation": "dh"}, {"robot": symne.load_robot("stanford")}):
         flint_report = verify_variants(**kwargs)
-        sympy_report = verify_variants(backend="sympy", **kwargs)
+        sympy_report = verify_variants(polynomials="sympy", **kwargs)
         assert sympy_report.passing == flint_report.passing and sympy_report.consistent
         assert [r.equals_christoffel for r in sympy_report.variants] == [
             r.equals_christoffel for r in flint_report.variants
         ]
+
+
+def test_backend_is_the_old_name_of_polynomials_and_still_works():
+    """Scripts written against ``backend=`` keep running: same choice, same report field."""
+    old = verify_variants(joints="RR", backend="sympy", variants=["0001"])
+    assert old.polynomials == old.backend == "sympy" and old.to_dict()["backend"] == "sympy"
+    assert verify_variants(joints="RR", backend="sympy", polynomials="sympy", variants=["0001"]).passing == [
+        "0001"
+    ]
+    with pytest.raises(
+        symne.ArgumentError, match="polynomials: 'flint' and its old name backend='sympy' disagree"
+    ):
+        verify_variants(joints="RR", polynomials="flint", backend="sympy")
+    with pytest.raises(symne.ArgumentError, match="backend: expected one of flint, sympy, got 'maple'"):
+        verify_variants(joints="RR", backend="maple")
+    with pytest.raises(symne.ArgumentError, match="polynomials: expected one of flint, sympy, got 'maple'"):
+        verify_variants(joints="RR", polynomials="maple")

@@ -25,6 +25,7 @@ TOP_KEYS = {
     "joints",
     "engine",
     "formulation",
+    "polynomials",
     "backend",
     "robot",
     "planar",
@@ -68,7 +69,11 @@ def test_json_schema(capsys):
     data = json.loads(out)
     assert set(data) == TOP_KEYS
     assert data["schema"] == "symne-verify/1" and data["dof"] == 4 and data["joints"] == "RRPR"
-    assert data["engine"] == "symbolic" and data["formulation"] == "world" and data["backend"] == "flint"
+    assert (
+        data["engine"] == "symbolic"
+        and data["formulation"] == "world"
+        and data["polynomials"] == data["backend"] == "flint"
+    )
     assert data["passing"] == ["0001", "1110", "christoffel"] and data["tasks"] == 8 and data["exact"] is None
     assert [v["variant"] for v in data["variants"]] == [format(k, "04b") for k in range(16)] + ["christoffel"]
     for v in data["variants"]:
@@ -88,7 +93,11 @@ def test_json_schema(capsys):
 def test_json_exact_engine_states_the_bound(capsys):
     code, out, _ = run(capsys, "--dof", "30", "--engine", "exact", "--trials", "3", "--json")
     data = json.loads(out)
-    assert code == 0 and data["backend"] is None and data["passing"] == ["0001", "1110", "christoffel"]
+    assert (
+        code == 0
+        and data["polynomials"] is data["backend"] is None
+        and data["passing"] == ["0001", "1110", "christoffel"]
+    )
     exact = data["exact"]
     assert exact["trials"] == 3 and len(exact["primes"]) == 3 and exact["degree_bound"] == 8
     assert exact["false_pass_bound"] < 1e-24 and "Schwartz-Zippel" in exact["statement"]
@@ -171,3 +180,15 @@ def test_robot_from_a_file(capsys, tmp_path):
     code, out, _ = run(capsys, "--robot", str(path), "--engine", "exact", "--json")
     data = json.loads(out)
     assert code == 0 and data["joints"] == "RRPRRR" and data["passing"] == ["0001", "1110", "christoffel"]
+
+
+def test_backend_is_an_alias_of_polynomials(capsys):
+    """``--backend`` was the option's name before ``--polynomials``: it still works, with the same report."""
+    code, out, _ = run(capsys, "--joints", "RR", "--variants", "0001", "--backend", "sympy", "--json")
+    old = json.loads(out)
+    code_new, out_new, _ = run(
+        capsys, "--joints", "RR", "--variants", "0001", "--polynomials", "sympy", "--json"
+    )
+    new = json.loads(out_new)
+    assert code == code_new == 0 and old["polynomials"] == new["polynomials"] == "sympy"
+    assert old["passing"] == new["passing"] == ["0001"]

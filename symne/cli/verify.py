@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ..verify.engines import BACKENDS, ENGINES, FORMULATIONS
+from ..verify.engines import ENGINES, FORMULATIONS, POLYNOMIAL_LIBRARIES
 from ._common import UserError, load_cli_robot, robot_options, robot_options_given
 
 
@@ -61,11 +61,13 @@ def _check_certificate(path: str, as_json: bool) -> int:
     help="Trig-free world-frame variables, or the paper's symbolic DH rows (small N).",
 )
 @click.option(
+    "--polynomials",
     "--backend",
-    type=click.Choice(BACKENDS),
+    "polynomials",
+    type=click.Choice(POLYNOMIAL_LIBRARIES),
     default="flint",
     show_default=True,
-    help="Polynomial arithmetic of the symbolic engine.",
+    help="Polynomial library of the symbolic engine (--backend: its old name, still accepted).",
 )
 @click.option("--planar", is_flag=True, help="The degenerate planar chain (all revolute axes parallel).")
 @click.option("--variants", metavar="LIST", help="Only these variants, e.g. 0001,1110,christoffel.")
@@ -92,7 +94,7 @@ def verify(
     robot,
     engine,
     formulation,
-    backend,
+    polynomials,
     planar,
     variants,
     trials,
@@ -149,7 +151,7 @@ def verify(
             robot=model,
             engine=engine,
             formulation=formulation,
-            backend=backend,
+            polynomials=polynomials,
             planar=planar,
             variants=[v.strip() for v in variants.split(",")] if variants is not None else None,
             trials=trials,

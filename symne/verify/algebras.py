@@ -5,7 +5,7 @@ rational constants into its scalars, and does the few matrix and vector steps
 the checks need (:mod:`symne.verify.checks`), then judges each residual:
 
 * :class:`PolyAlgebra` -- exact multivariate polynomials (python-flint, or
-  SymPy's sparse rings as an independent second backend).  A residual is
+  SymPy's sparse rings as an independent second polynomial library).  A residual is
   judged by comparing its normal form with zero: a proof.
 * :class:`RationalAlgebra` -- exact rationals at given values (certificates).
 * :class:`~symne.verify.prime_field.PrimeFieldAlgebra` -- random values in
@@ -286,8 +286,8 @@ class PolyAlgebra(EntryAlgebra):
     Parameters
     ----------
     variables : list of Var
-    backend : {"flint", "sympy"}
-        python-flint's ``fmpz_mpoly`` / ``fmpq_mpoly``, or SymPy's sparse
+    library : {"flint", "sympy"}
+        The polynomial library: python-flint's ``fmpz_mpoly`` / ``fmpq_mpoly``, or SymPy's sparse
         ``PolyRing`` (pure Python, much slower; an independent check).
     rational : bool
         Rational coefficients (needed for a concrete robot's constants).
@@ -295,13 +295,13 @@ class PolyAlgebra(EntryAlgebra):
 
     kind = "symbolic"
 
-    def __init__(self, variables, backend: str = "flint", rational: bool = False):
-        self.backend = backend
+    def __init__(self, variables, library: str = "flint", rational: bool = False):
+        self.library = library
         self.rational = rational
         # Each sin comes right before its cos: in degrevlex order sin^2 then
         # leads sin^2 + cos^2 - 1, and division by it keeps sin's degree <= 1.
         names = _ordered_names(variables)
-        if backend == "flint":
+        if library == "flint":
             import flint
 
             cls = flint.fmpq_mpoly_ctx if rational else flint.fmpz_mpoly_ctx
@@ -309,7 +309,7 @@ class PolyAlgebra(EntryAlgebra):
             gens = self._ctx.gens()
             self.zero = self._ctx.from_dict({})
             self._fmpq = flint.fmpq
-        elif backend == "sympy":
+        elif library == "sympy":
             from sympy import QQ, ZZ
             from sympy.polys.rings import ring
 
@@ -317,7 +317,7 @@ class PolyAlgebra(EntryAlgebra):
             self.zero = self._ring.zero
             self._domain = self._ring.domain
         else:
-            raise ValueError(f"backend: expected 'flint' or 'sympy', got {backend!r}")
+            raise ValueError(f"library: expected 'flint' or 'sympy', got {library!r}")
         self.gens = dict(zip(names, gens, strict=True))
         pairs = circle_pairs(variables)
         self._relations = [self.gens[s] ** 2 + self.gens[c] ** 2 - 1 for c, s in pairs]
@@ -333,7 +333,7 @@ class PolyAlgebra(EntryAlgebra):
     def _rational(self, x: Fraction):
         if not self.rational:
             raise ValueError(f"constant {x}: an integer polynomial ring cannot hold it (use rational=True)")
-        if self.backend == "flint":
+        if self.library == "flint":
             return self._fmpq(x.numerator, x.denominator)
         return self._domain(x.numerator, x.denominator)
 
@@ -347,7 +347,7 @@ class PolyAlgebra(EntryAlgebra):
             return x
         # The relations' leading terms sin_i^2 are coprime: they are a Groebner
         # basis, and dividing by one after the other gives the normal form.
-        if self.backend == "sympy":
+        if self.library == "sympy":
             for index, cos in self._pair_index:
                 x = self._reduce_sine(x, index, cos)
             return x

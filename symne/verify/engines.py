@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 import multiprocessing
 import time
+from collections.abc import Callable, Iterable
 
 import numpy as np
 
@@ -44,7 +45,9 @@ ENGINES = ("auto", "symbolic", "exact")
 #: What ``symne verify`` checks by default: the paper's 16 variants, then the Christoffel one.
 DEFAULT_VARIANTS = (*Variant.all(), CHRISTOFFEL)
 FORMULATIONS = ("world", "dh")
-BACKENDS = ("flint", "sympy")
+#: The polynomial libraries of the symbolic engine (``polynomials=``, ``--polynomials``).
+POLYNOMIAL_LIBRARIES = ("flint", "sympy")
+BACKENDS = POLYNOMIAL_LIBRARIES  # the old name
 
 
 def verify_variants(
@@ -54,16 +57,17 @@ def verify_variants(
     robot: Robot | None = None,
     engine: str = "auto",
     formulation: str = "world",
-    backend: str = "flint",
+    polynomials: str | None = None,
     planar: bool = False,
-    variants=None,
+    variants: Iterable[str | Variant] | None = None,
     trials: int = 2,
     seed: int = 0,
     jobs: int = 1,
     exhaustive: bool = True,
     split: bool = True,
-    progress=None,
-    derivative_rule=None,
+    progress: Callable[..., None] | None = None,
+    derivative_rule: Callable | None = None,
+    backend: str | None = None,
 ) -> VerifyReport:
     """Decide which NE* variants give ``Mdot = C* + C*^T``, for a general chain or a robot.
 
@@ -85,8 +89,9 @@ def verify_variants(
         robot's own symbolic problem can take minutes and gigabytes).
     formulation : {"world", "dh"}
         Trig-free world-frame variables, or the paper's symbolic DH rows.
-    backend : {"flint", "sympy"}
-        Polynomial arithmetic of the symbolic engine.
+    polynomials : {"flint", "sympy"}
+        The polynomial library of the symbolic engine: python-flint (default)
+        or SymPy's sparse rings (pure Python, an independent cross-check).
     planar : bool
         The degenerate planar chain (world formulation).
     variants : list of str, optional
@@ -109,6 +114,9 @@ def verify_variants(
     derivative_rule : callable, optional
         Replaces the rigid-body rule of the world formulation (a test of the
         check itself: a broken rule must make every variant fail).
+    backend : {"flint", "sympy"}, optional
+        The old name of ``polynomials``, still accepted (giving both with
+        different values is an error).
 
     Returns
     -------
@@ -119,11 +127,12 @@ def verify_variants(
     ValueError
         On inconsistent or invalid arguments (one line, naming the argument).
     """
+    polynomials = _polynomials(polynomials, backend)
     if engine == "auto":
         if robot is not None and isinstance(robot, Robot) and dof is None and joints is None:
             if formulation not in ("world", "robot") or planar or derivative_rule is not None:
                 _chain(
-                    dof, joints, robot, "exact", formulation, backend, planar, derivative_rule
+                    dof, joints, robot, "exact", formulation, polynomials, planar, derivative_rule
                 )  # its errors
             from .robot_strategy import verify_robot
 
@@ -134,13 +143,13 @@ def verify_variants(
                 seed=seed,
                 jobs=jobs,
                 exhaustive=exhaustive,
-                backend=backend,
+                polynomials=polynomials,
                 progress=progress,
             )
         engine = "symbolic"
     started = time.perf_counter()
     chain, formulation, robot_info = _chain(
-        dof, joints, robot, engine, formulation, backend, planar, derivative_rule
+        dof, joints, robot, engine, formulation, polynomials, planar, derivative_rule
     )
     variants = [str(Variant(v)) for v in (variants or DEFAULT_VARIANTS)]
     if not isinstance(jobs, int) or jobs < 1:
@@ -158,7 +167,7 @@ def verify_variants(
         )
         # A weighted variant's exact 1/2 needs rational coefficients.
         weighted = any(not Variant(v).is_paper for v in variants)
-        spec = {"engine": "symbolic", "backend": backend, "rational": robot is not None or weighted}
+        spec = {"engine": "symbolic", "polynomials": polynomials, "rational": robot is not None or weighted}
     else:
         problems = [(None, "all")]
         spec = {"engine": "exact", "trials": trials, "seed": seed}
@@ -177,7 +186,7 @@ def verify_variants(
         joints=chain.joints,
         engine=engine,
         formulation=formulation,
-        backend=backend if engine == "symbolic" else None,
+        polynomials=polynomials if engine == "symbolic" else None,
         variants=results,
         common=common,
         method=_method(engine, formulation, robot is not None, len(problems)),
@@ -194,11 +203,22 @@ def verify_variants(
 # --- arguments ---------------------------------------------------------------------------
 
 
-def _chain(dof, joints, robot, engine, formulation, backend, planar, derivative_rule):
+def _polynomials(polynomials, backend):
+    """``polynomials=``, or its old name ``backend=`` (kept so existing scripts run); default flint."""
+    if backend is not None and polynomials is not None and backend != polynomials:
+        raise ArgumentError(
+            f"polynomials: {polynomials!r} and its old name backend={backend!r} disagree; give one"
+        )
+    chosen = polynomials if polynomials is not None else backend if backend is not None else "flint"
+    if chosen not in POLYNOMIAL_LIBRARIES:
+        name = "polynomials" if polynomials is not None else "backend"
+        raise ArgumentError(f"{name}: expected one of {', '.join(POLYNOMIAL_LIBRARIES)}, got {chosen!r}")
+    return chosen
+
+
+def _chain(dof, joints, robot, engine, formulation, polynomials, planar, derivative_rule):
     if engine not in ENGINES:
         raise ArgumentError(f"engine: expected one of {', '.join(ENGINES)}, got {engine!r}")
-    if backend not in BACKENDS:
-        raise ArgumentError(f"backend: expected one of {', '.join(BACKENDS)}, got {backend!r}")
     if robot is not None:
         if not isinstance(robot, Robot):
             raise ArgumentError(f"robot: expected a symne Robot, got {type(robot).__name__}")
@@ -267,7 +287,7 @@ def _problem_chain(chain, key):
 
 def _algebra(spec, chain):
     if spec["engine"] == "symbolic":
-        return PolyAlgebra(chain.variables(), backend=spec["backend"], rational=spec["rational"])
+        return PolyAlgebra(chain.variables(), library=spec["polynomials"], rational=spec["rational"])
     return PrimeFieldAlgebra(trials=spec["trials"], seed=spec["seed"])
 
 

@@ -11,7 +11,8 @@ JSON schema ``symne-verify/1`` (:meth:`VerifyReport.to_dict`)
                  prime fields; see ``strategy`` and each variant's ``proof``)
 ``formulation``  ``"world"`` (trig-free world frame), ``"dh"`` (symbolic DH
                  rows) or ``"robot"`` (a concrete robot, symbolic ``q``, ``qd``)
-``backend``      polynomial backend (``"flint"`` / ``"sympy"``), ``null`` for ``exact``
+``polynomials``  polynomial library (``"flint"`` / ``"sympy"``), ``null`` for ``exact``
+``backend``      the same, under its old name
 ``robot``        ``null``, or ``{name, fingerprint, exact, max_deviation, notes}``
 ``planar``       every angular velocity is parallel (all revolute axes
                  parallel, or fewer than two revolute joints): a degenerate case
@@ -42,7 +43,7 @@ JSON schema ``symne-verify/1`` (:meth:`VerifyReport.to_dict`)
 ``seconds``      wall time of the whole run
 ``certificates`` list of ``{variant, path}`` written for failing variants
 ``strategy``     engine ``"auto"`` only: ``{theorem: {joints, passing, seconds,
-                 backend}, robot: {engine, passing, trials, seconds},
+                 polynomials, backend (old name)}, robot: {engine, passing, trials, seconds},
                  contradictions, statement}``
 """
 
@@ -131,7 +132,7 @@ class VerifyReport:
     joints: str
     engine: str
     formulation: str
-    backend: str | None
+    polynomials: str | None
     variants: list[VariantResult]
     common: dict
     method: str
@@ -144,6 +145,11 @@ class VerifyReport:
     exact: dict | None = None
     certificates: list = field(default_factory=list)
     strategy: dict | None = None  # engine "auto" on a robot: the theorem and the robot's own run
+
+    @property
+    def backend(self) -> str | None:
+        """The old name of :attr:`polynomials`."""
+        return self.polynomials
 
     @property
     def passing(self) -> list[str]:
@@ -171,7 +177,8 @@ class VerifyReport:
             "joints": self.joints,
             "engine": self.engine,
             "formulation": self.formulation,
-            "backend": self.backend,
+            "polynomials": self.polynomials,
+            "backend": self.polynomials,  # the old key, kept for existing readers
             "robot": self.robot,
             "planar": self.planar,
             "method": self.method,
@@ -283,9 +290,9 @@ class VerifyReport:
     def _engine_words(self) -> str:
         if self.engine == "auto":
             e = self.exact
-            return f"general theorem ({self.backend}) + {e['trials']} random point(s) on its own numbers"
+            return f"general theorem ({self.polynomials}) + {e['trials']} random point(s) on its own numbers"
         if self.engine == "symbolic":
-            return f"exact polynomial identities ({self.backend})"
+            return f"exact polynomial identities ({self.polynomials})"
         e = self.exact
         bound = e["false_pass_bound"]
         return f"{e['trials']} random point(s) in prime fields, false pass <= {bound:.1e} per variant"

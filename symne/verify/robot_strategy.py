@@ -33,7 +33,7 @@ STATEMENT = (
 )
 
 
-def verify_robot(robot: Robot, *, variants, trials, seed, jobs, exhaustive, backend, progress=None):
+def verify_robot(robot: Robot, *, variants, trials, seed, jobs, exhaustive, polynomials, progress=None):
     """The report for ``robot`` from the general theorem and exact evaluation (see the module notes)."""
     from .engines import verify_variants
 
@@ -41,7 +41,7 @@ def verify_robot(robot: Robot, *, variants, trials, seed, jobs, exhaustive, back
     general = verify_variants(
         joints=robot.joint_types,
         engine="symbolic",
-        backend=backend,
+        polynomials=polynomials,
         variants=variants,
         jobs=jobs,
         exhaustive=False,  # verdicts only: a failed variant needs no further C*
@@ -70,7 +70,7 @@ def verify_robot(robot: Robot, *, variants, trials, seed, jobs, exhaustive, back
         else:
             mine.proof = "robot (exact witness)"
     own.engine = "auto"
-    own.backend = backend
+    own.polynomials = polynomials
     own.seconds = time.perf_counter() - started
     own.method = f"{general.method}; then {own.method}"
     own.strategy = {
@@ -78,7 +78,8 @@ def verify_robot(robot: Robot, *, variants, trials, seed, jobs, exhaustive, back
             "joints": general.joints,
             "passing": general.passing,
             "seconds": round(general.seconds, 6),
-            "backend": backend,
+            "polynomials": polynomials,
+            "backend": polynomials,  # the old key
         },
         "robot": {
             "engine": "exact",
