@@ -37,7 +37,7 @@ def close(a, b, tol=1e-12):
 @pytest.fixture(scope="module", params=ROBOTS, ids=["lwr3", "puma560", "stanford", "urdf-arm"])
 def compiled(request):
     dyn = symne.compile(request.param, fallback=False)
-    assert dyn.backend == "c"
+    assert dyn.target == dyn.backend == "c"  # backend: the old name
     return dyn
 
 

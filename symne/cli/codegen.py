@@ -24,7 +24,7 @@ from ._common import load_cli_robot, robot_options, robot_options_given
     default="numpy,c",
     show_default=True,
     metavar="LIST",
-    help="Comma-separated backends to generate: numpy, c.",
+    help="Comma-separated targets to generate: numpy, c (modules numpy_backend, c_backend).",
 )
 @click.option(
     "--variant",
@@ -51,9 +51,10 @@ from ._common import load_cli_robot, robot_options, robot_options_given
 def codegen(robot, out_dir, targets, variant, christoffel, no_cse, quiet, **robot_choice):
     """Generate the dynamics of ROBOT (a built-in name or a robot file) as NumPy and C code.
 
-    The output is a Python package: numpy_backend (NumPy only), a C99 header and
-    source (no allocation, only libm) and c_backend, which builds the C into an
-    extension with cffi on first use.  Both backends have the same functions:
+    The output is a Python package with one module per target: numpy_backend
+    (target numpy: NumPy only) and, for target c, a C99 header and source (no
+    allocation, only libm) with c_backend, which builds the C into an extension
+    with cffi on first use.  Both modules have the same functions:
     mass_matrix, gravity_torques, coriolis_vector, coriolis_matrix_christoffel,
     coriolis_matrix_ne, coriolis_transpose_qd, momentum, inverse_dynamics,
     passivity_torque, and the Christoffel and paper's-route variants of some.  The

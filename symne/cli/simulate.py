@@ -171,14 +171,14 @@ def _check_plot_target(path: str) -> None:
     type=click.Choice(["dual", "sweeps"]),
     default="dual",
     show_default=True,
-    help="C^T qd route of the library backend: O(N) dual numbers or the paper's N sweeps.",
+    help="C^T qd route of the library dynamics backend: O(N) dual numbers or the paper's N sweeps.",
 )
 @click.option(
     "--backend",
     type=click.Choice(BACKENDS),
     default="auto",
     show_default=True,
-    help="Dynamics: auto = symne.compile's C, else its generated NumPy, else the library; "
+    help="Dynamics backend: auto = symne.compile's C, else its generated NumPy, else the library; "
     "c or numpy = that code of symne.compile (c fails with one line if it cannot be built).",
 )
 @click.option("--plot", "plot_path", metavar="FILE.png", help="Draw errors and residuals to a PNG.")

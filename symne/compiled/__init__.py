@@ -67,7 +67,7 @@ def compile(robot, *, variant="0001", cache=True, fallback=True, target="c") -> 
         ``ne_star(q, qd, qd_a, qdd)``, ``passivity_torque(q, qd, qd_r, qdd_r)``: each takes one state,
         shape ``(N,)``, or a batch, ``(..., N)`` (one C call for the whole batch), checks its
         arguments as the numeric API does (a NaN or an infinity is refused), and returns its numbers.
-        ``backend`` says whether C or NumPy runs them.
+        ``target`` says whether C or NumPy runs them.
 
     Raises
     ------

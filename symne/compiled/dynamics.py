@@ -52,9 +52,11 @@ class CompiledDynamics:
     variant : Variant
         The NE* variant of :meth:`passivity_torque`, :meth:`ne_star` and the ``"sweeps"`` route of
         :meth:`coriolis_transpose_qd`.
+    target : {"c", "numpy"}
+        The codegen target that runs: ``"c"``, the generated C through cffi; ``"numpy"``, the
+        generated NumPy code (no compiler or no cffi here; :attr:`reason` says why).
     backend : {"c", "numpy"}
-        ``"c"``: the generated C, through cffi; ``"numpy"``: the generated NumPy code (no compiler
-        or no cffi here; :attr:`reason` says why).
+        The old name of :attr:`target`.
     reason : str or None
         Why the C engine is not in use, or None.
     coriolis_variants : tuple of str
@@ -75,7 +77,8 @@ class CompiledDynamics:
         self.coriolis_variants = tuple(str(v) for v in R.matrix_variants(self.variant))
         self._shapes = {}
         self._engine = _CEngine(package) if reason is None else None
-        self.backend = "numpy" if self._engine is None else "c"
+        self.target = "numpy" if self._engine is None else "c"
+        self.backend = self.target  # the old name
         self._calls = {name: self._make(name, package, _arguments(name)) for name in package.FUNCTIONS}
         if self._engine is not None and self._engine.observer is not None:
             #: The momentum observer's whole step in C (see symne.MomentumObserver).

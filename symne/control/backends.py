@@ -174,7 +174,7 @@ def auto_backend(
     skipped += [str(w.message) for w in caught if issubclass(w.category, CompileWarning)]
     if dyn is None:
         return LibraryDynamics(robot, ctqd=ctqd, variant=variant), "library", skipped
-    label = "compiled C" if dyn.backend == "c" else "generated NumPy"
+    label = "compiled C" if dyn.target == "c" else "generated NumPy"
     return dyn, f"{label} (symne.compile)", skipped
 
 
