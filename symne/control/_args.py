@@ -7,20 +7,22 @@ import numpy as np
 from ..errors import ArgumentError
 
 
-def positive_diagonal(value, n: int, name: str) -> np.ndarray:
-    """A scalar or ``n`` positive finite numbers, as an ``(n,)`` array (a diagonal gain)."""
+def _per_joint(value, n: int, name: str, expected: str) -> np.ndarray:
+    """A scalar (broadcast) or ``n`` numbers as an ``(n,)`` float array; ``expected`` words the errors."""
     try:
         a = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ArgumentError(
-            f"{name}: expected a positive number or {n} positive numbers, got {value!r}"
-        ) from None
+        raise ArgumentError(f"{name}: expected {expected}, got {value!r}") from None
     if a.ndim == 0:
         a = np.full(n, float(a))
     if a.shape != (n,):
-        raise ArgumentError(
-            f"{name}: expected a positive number or {n} positive numbers, got shape {a.shape}"
-        )
+        raise ArgumentError(f"{name}: expected {expected}, got shape {a.shape}")
+    return a
+
+
+def positive_diagonal(value, n: int, name: str) -> np.ndarray:
+    """A scalar or ``n`` positive finite numbers, as an ``(n,)`` array (a diagonal gain)."""
+    a = _per_joint(value, n, name, f"a positive number or {n} positive numbers")
     if not np.all(np.isfinite(a)) or np.any(a <= 0):
         raise ArgumentError(f"{name}: expected positive finite numbers, got {a.tolist()}")
     return a
@@ -38,14 +40,7 @@ def positive_number(value, name: str) -> float:
 
 def joint_vector(value, n: int, name: str) -> np.ndarray:
     """``n`` finite numbers (or a scalar broadcast to ``n``) as an ``(n,)`` array."""
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ArgumentError(f"{name}: expected {n} numbers, got {value!r}") from None
-    if a.ndim == 0:
-        a = np.full(n, float(a))
-    if a.shape != (n,):
-        raise ArgumentError(f"{name}: expected {n} numbers (one per joint), got shape {a.shape}")
+    a = _per_joint(value, n, name, f"{n} numbers (one per joint)")
     if not np.all(np.isfinite(a)):
         raise ArgumentError(f"{name}: expected finite numbers, got {a.tolist()}")
     return a

@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import ArgumentError
 from ..forward_kinematics import point_jacobian
@@ -30,6 +31,12 @@ def _window(start, end, what):
     if not (np.isfinite(start) and end > start):
         raise ArgumentError(f"{what}: expected a window start < end, got start={start}, end={end}")
     return start, end
+
+
+def _check_number(value, robot: Robot, name: str, what: str) -> None:
+    """``value`` is a whole number 1 to N (a link or a joint of ``robot``), not a bool."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not 1 <= value <= robot.dof:
+        raise ArgumentError(f"{name}: expected a {what} number from 1 to {robot.dof}, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -74,12 +81,7 @@ class ExternalForce:
         _window(self.start, self.end, "ExternalForce")
 
     def check(self, robot: Robot) -> None:
-        if (
-            isinstance(self.link, bool)
-            or not isinstance(self.link, (int, np.integer))
-            or not 1 <= self.link <= robot.dof
-        ):
-            raise ArgumentError(f"link: expected a link number from 1 to {robot.dof}, got {self.link!r}")
+        _check_number(self.link, robot, "link", "link")
 
     def application_point(self, robot: Robot) -> tuple:
         """The point in link coordinates: the given one, or the centre of mass."""
@@ -93,7 +95,9 @@ class ExternalForce:
             return 1.0
         return float(np.sin(np.pi * (t - self.start) / (self.end - self.start)))
 
-    def generalized_force(self, robot: Robot, t: float, q, qd, u) -> np.ndarray:
+    def generalized_force(
+        self, robot: Robot, t: float, q: ArrayLike, qd: ArrayLike, u: ArrayLike
+    ) -> np.ndarray:
         """``J(q)^T F`` at time ``t`` (zeros outside the window); shape (N,)."""
         scale = self.magnitude(t)
         if scale == 0.0:
@@ -131,14 +135,11 @@ class ActuatorFault:
                 raise ArgumentError(f"{name}: expected a finite number, got {getattr(self, name)!r}")
 
     def check(self, robot: Robot) -> None:
-        if (
-            isinstance(self.joint, bool)
-            or not isinstance(self.joint, (int, np.integer))
-            or not 1 <= self.joint <= robot.dof
-        ):
-            raise ArgumentError(f"joint: expected a joint number from 1 to {robot.dof}, got {self.joint!r}")
+        _check_number(self.joint, robot, "joint", "joint")
 
-    def generalized_force(self, robot: Robot, t: float, q, qd, u) -> np.ndarray:
+    def generalized_force(
+        self, robot: Robot, t: float, q: ArrayLike, qd: ArrayLike, u: ArrayLike
+    ) -> np.ndarray:
         """``(scale - 1) u_c + bias`` on the faulty joint while active; shape (N,)."""
         out = np.zeros(robot.dof)
         if self.start <= t < self.end:
