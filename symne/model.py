@@ -136,11 +136,9 @@ class Link:
 
     def inertial_frame(self) -> np.ndarray:
         """Rotation from the inertial frame to the link frame."""
-        if self.inertia_rotation is not None:
-            return np.array(self.inertia_rotation, dtype=float)
-        from .transforms import rpy_matrix
+        from .transforms import rotation_or_rpy
 
-        return rpy_matrix(self.inertia_rpy)
+        return rotation_or_rpy(self.inertia_rotation, self.inertia_rpy)
 
     def inertia_in_link_frame(self) -> np.ndarray:
         """Inertia about the centre of mass, with axes of the link frame."""
@@ -170,11 +168,9 @@ class Origin:
 
     def rotation_matrix(self) -> np.ndarray:
         """Rotation from the parent link frame to the joint frame (``rotation`` if given, else ``rpy``)."""
-        if self.rotation is not None:
-            return np.array(self.rotation, dtype=float)
-        from .transforms import rpy_matrix
+        from .transforms import rotation_or_rpy
 
-        return rpy_matrix(self.rpy)
+        return rotation_or_rpy(self.rotation, self.rpy)
 
 
 @dataclass(frozen=True)

@@ -26,6 +26,17 @@ def rpy_matrix(rpy) -> np.ndarray:
     return rot_z(yaw) @ rot_y(pitch) @ rot_x(roll)
 
 
+def rotation_or_rpy(rotation, rpy) -> np.ndarray:
+    """An exact ``rotation`` (3 rows) when a loader kept one, else :func:`rpy_matrix` of ``rpy``.
+
+    Loaders keep the matrix of a frame given as a quaternion or a matrix (MJCF), so that no
+    round trip through roll-pitch-yaw loses digits; everything else is roll-pitch-yaw.
+    """
+    if rotation is not None:
+        return np.array(rotation, dtype=float)
+    return rpy_matrix(rpy)
+
+
 def matrix_rpy(r: np.ndarray) -> tuple[float, float, float]:
     """Inverse of :func:`rpy_matrix` (pitch in [-pi/2, pi/2])."""
     pitch = float(np.arctan2(-r[2, 0], np.hypot(r[0, 0], r[1, 0])))
