@@ -35,6 +35,7 @@ from numpy.typing import ArrayLike, NDArray
 from .. import dynamics
 from ..errors import ArgumentError, ArgumentTypeError
 from ..model import Robot
+from ..variants import Variant
 
 __all__ = [
     "AUTO",
@@ -106,7 +107,7 @@ class LibraryDynamics:
         NE* variant of the passivity torque and of the ``"sweeps"`` route.
     """
 
-    def __init__(self, robot: Robot, ctqd: str = "dual", variant: str = "0001"):
+    def __init__(self, robot: Robot, ctqd: str = "dual", variant: str | Variant = "0001") -> None:
         if ctqd not in ("dual", "sweeps"):
             raise ArgumentError(f"ctqd: expected 'dual' or 'sweeps', got {ctqd!r}")
         self.robot = robot
@@ -144,7 +145,7 @@ class LibraryDynamics:
 
 
 def auto_backend(
-    robot: Robot, ctqd: str = "dual", variant: str = "0001"
+    robot: Robot, ctqd: str = "dual", variant: str | Variant = "0001"
 ) -> tuple[DynamicsBackend, str, list[str]]:
     """``(backend, label, skipped)`` for ``backend="auto"``: compiled C, else generated NumPy, else library.
 
@@ -179,7 +180,7 @@ def auto_backend(
 
 
 def resolve_backend(
-    robot: Robot, backend: Any, needs: Sequence[str], ctqd: str = "dual", variant: str = "0001"
+    robot: Robot, backend: Any, needs: Sequence[str], ctqd: str = "dual", variant: str | Variant = "0001"
 ) -> DynamicsBackend:
     """The backend to use: ``backend`` itself once checked, the library's, or the automatic choice.
 

@@ -22,14 +22,17 @@ cancel exactly because ``s^T (Mdot - 2 C) s = 0``.  :meth:`lyapunov` and
 
 from __future__ import annotations
 
+import types
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from .. import dynamics
 from ..errors import ArgumentTypeError
 from ..model import Robot
 from ..variants import CHRISTOFFEL, Variant
 from ._args import positive_diagonal
-from .backends import resolve_backend
+from .backends import DynamicsBackend, resolve_backend
 
 __all__ = ["PassivityController"]
 
@@ -58,7 +61,15 @@ class PassivityController:
     >>> u = ctrl.torque(q, qd, *trajectory(t))                           # doctest: +SKIP
     """
 
-    def __init__(self, robot: Robot, kp, kd, lam, variant: str = "0001", backend="auto"):
+    def __init__(
+        self,
+        robot: Robot,
+        kp: ArrayLike,
+        kd: ArrayLike,
+        lam: ArrayLike,
+        variant: str | Variant = "0001",
+        backend: DynamicsBackend | types.ModuleType | str | None = "auto",
+    ) -> None:
         if not isinstance(robot, Robot):
             raise ArgumentTypeError(f"robot: expected a symne Robot, got {type(robot).__name__}")
         n = robot.dof
@@ -76,13 +87,17 @@ class PassivityController:
         self.backend = resolve_backend(robot, resolved, (name,), variant=self.variant)
         self._passivity_torque = getattr(self.backend, name)
 
-    def reference(self, q, qd, q_d, qd_d, qdd_d):
+    def reference(
+        self, q: ArrayLike, qd: ArrayLike, q_d: ArrayLike, qd_d: ArrayLike, qdd_d: ArrayLike
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """``(e, e_dot, qd_r, qdd_r)`` for a state and a desired sample (arrays broadcast)."""
         e = np.asarray(q_d, dtype=float) - np.asarray(q, dtype=float)
         e_dot = np.asarray(qd_d, dtype=float) - np.asarray(qd, dtype=float)
         return e, e_dot, qd_d + self.lam * e, qdd_d + self.lam * e_dot
 
-    def torque(self, q, qd, q_d, qd_d, qdd_d) -> np.ndarray:
+    def torque(
+        self, q: ArrayLike, qd: ArrayLike, q_d: ArrayLike, qd_d: ArrayLike, qdd_d: ArrayLike
+    ) -> NDArray[np.float64]:
         """The control torque ``u`` (shape ``(N,)``, or ``(..., N)`` for batches).
 
         ``NE*_g(q, qd, qd_r, qdd_r) + K_P e + K_D e_dot``.
@@ -91,7 +106,9 @@ class PassivityController:
         model = np.asarray(self._passivity_torque(q, qd, qd_r, qdd_r), dtype=float)
         return model + self.kp * e + self.kd * e_dot
 
-    def lyapunov(self, q, qd, q_d, qd_d, qdd_d) -> np.ndarray:
+    def lyapunov(
+        self, q: ArrayLike, qd: ArrayLike, q_d: ArrayLike, qd_d: ArrayLike, qdd_d: ArrayLike
+    ) -> NDArray[np.float64]:
         """``V = 1/2 s^T M s + 1/2 e^T (K_P + Lambda K_D) e`` (scalar, or shape ``(...)``)."""
         e, e_dot, _, _ = self.reference(q, qd, q_d, qd_d, qdd_d)
         s = e_dot + self.lam * e
@@ -99,7 +116,9 @@ class PassivityController:
         kinetic = 0.5 * np.einsum("...i,...ij,...j->...", s, m, s)
         return kinetic + 0.5 * np.sum((self.kp + self.lam * self.kd) * e * e, axis=-1)
 
-    def lyapunov_rate(self, q, qd, q_d, qd_d, qdd_d) -> np.ndarray:
+    def lyapunov_rate(
+        self, q: ArrayLike, qd: ArrayLike, q_d: ArrayLike, qd_d: ArrayLike, qdd_d: ArrayLike
+    ) -> NDArray[np.float64]:
         """What passivity predicts for ``dV/dt`` in closed loop: ``-e_dot^T K_D e_dot - e^T Lambda K_P e``."""
         e, e_dot, _, _ = self.reference(q, qd, q_d, qd_d, qdd_d)
         return -np.sum(self.kd * e_dot * e_dot, axis=-1) - np.sum(self.lam * self.kp * e * e, axis=-1)

@@ -17,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import NDArray
 
 from ..errors import ArgumentError
 from ..forward_kinematics import point_jacobian
@@ -96,7 +96,7 @@ class ExternalForce:
         return float(np.sin(np.pi * (t - self.start) / (self.end - self.start)))
 
     def generalized_force(
-        self, robot: Robot, t: float, q: ArrayLike, qd: ArrayLike, u: ArrayLike
+        self, robot: Robot, t: float, q: NDArray[np.float64], qd: NDArray[np.float64], u: NDArray[np.float64]
     ) -> np.ndarray:
         """``J(q)^T F`` at time ``t`` (zeros outside the window); shape (N,)."""
         scale = self.magnitude(t)
@@ -138,7 +138,7 @@ class ActuatorFault:
         _check_number(self.joint, robot, "joint", "joint")
 
     def generalized_force(
-        self, robot: Robot, t: float, q: ArrayLike, qd: ArrayLike, u: ArrayLike
+        self, robot: Robot, t: float, q: NDArray[np.float64], qd: NDArray[np.float64], u: NDArray[np.float64]
     ) -> np.ndarray:
         """``(scale - 1) u_c + bias`` on the faulty joint while active; shape (N,)."""
         out = np.zeros(robot.dof)

@@ -53,14 +53,18 @@ and any backend with just those).
 from __future__ import annotations
 
 import math
+import types
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import ArgumentError, ArgumentTypeError
 from ..model import Robot
+from ..variants import Variant
 from ._args import call_rows, joint_vector, positive_diagonal, positive_number, samples
-from .backends import AUTO, LibraryDynamics, resolve_backend
+from .backends import AUTO, DynamicsBackend, LibraryDynamics, resolve_backend
 
 __all__ = ["MomentumObserver", "ObserverResult", "Detection"]
 
@@ -166,15 +170,15 @@ class MomentumObserver:
     def __init__(
         self,
         robot: Robot,
-        gains,
+        gains: ArrayLike,
         dt: float,
-        thresholds=None,
-        ctqd="dual",
-        backend="auto",
+        thresholds: ArrayLike | None = None,
+        ctqd: str | Callable[[NDArray[np.float64], NDArray[np.float64]], ArrayLike] = "dual",
+        backend: DynamicsBackend | types.ModuleType | str | None = "auto",
         torque_input: str = "held",
-        variant: str = "0001",
+        variant: str | Variant = "0001",
         t0: float = 0.0,
-    ):
+    ) -> None:
         if not isinstance(robot, Robot):
             raise ArgumentTypeError(f"robot: expected a symne Robot, got {type(robot).__name__}")
         n = robot.dof
@@ -186,6 +190,7 @@ class MomentumObserver:
             raise ArgumentError(f"torque_input: expected 'held' or 'sampled', got {torque_input!r}")
         self.torque_input = torque_input
         self.t0 = float(t0)
+        self._ctqd: Callable | None
         if callable(ctqd):
             self._ctqd = ctqd
             library_ctqd = "dual"
@@ -198,6 +203,7 @@ class MomentumObserver:
             backend = resolve_backend(robot, backend, (), ctqd=library_ctqd, variant=variant)
         # p and beta in one call when the backend has it and no ctqd function replaces its C^T qd.
         self._terms = None if callable(ctqd) else getattr(backend, "observer_terms", None)
+        needs: tuple[str, ...]
         if callable(self._terms):
             needs = ("observer_terms",)
         else:
@@ -287,7 +293,7 @@ class MomentumObserver:
             return value
         return joint_vector(value, self.robot.dof, name)
 
-    def update(self, q, qd, u) -> np.ndarray:
+    def update(self, q: ArrayLike, qd: ArrayLike, u: ArrayLike) -> NDArray[np.float64]:
         """Process one sample; return the residual ``r_k`` (shape (N,)).
 
         Parameters
@@ -368,11 +374,12 @@ class MomentumObserver:
     def _note_sample(self, r: list) -> None:
         """Record the joints of sample ``k`` that cross their thresholds for the first time."""
         limits = self._thresholds_list
+        assert limits is not None  # called only with thresholds
         for i, x in enumerate(r):
             if abs(x) > limits[i] and self._first[i] < 0:
                 self._first[i] = self._k
 
-    def run(self, Q, QD, U) -> ObserverResult:
+    def run(self, Q: ArrayLike, QD: ArrayLike, U: ArrayLike) -> ObserverResult:  # noqa: N803 (logs)
         """Process a whole log at once; continue from the current state.
 
         Parameters

@@ -21,9 +21,12 @@ much but leave an O(dt) momentum error that the residual would show (about
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import ArgumentError, ArgumentTypeError
 from ..model import Robot
@@ -74,7 +77,7 @@ class SimulationLog:
         return self.qd_d - self.qd
 
 
-def forward_dynamics(backend, q, qd, tau) -> np.ndarray:
+def forward_dynamics(backend: Any, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> np.ndarray:
     """``qdd = M(q)^-1 (tau - c(q, qd) - g(q))`` for one state.
 
     A backend with its own ``forward_dynamics(q, qd, tau)`` (for instance an
@@ -90,15 +93,15 @@ def forward_dynamics(backend, q, qd, tau) -> np.ndarray:
 
 def simulate(
     robot: Robot,
-    controller,
-    trajectory,
+    controller: Any,
+    trajectory: Callable[[float], tuple[ArrayLike, ArrayLike, ArrayLike]],
     duration: float,
     dt: float,
-    faults=(),
-    q0=None,
-    qd0=None,
-    backend="auto",
-    progress=None,
+    faults: Iterable[Any] = (),
+    q0: ArrayLike | None = None,
+    qd0: ArrayLike | None = None,
+    backend: Any = "auto",
+    progress: Callable[[int, int], None] | None = None,
 ) -> SimulationLog:
     """Run a controller on the robot for ``duration`` seconds, with faults.
 
