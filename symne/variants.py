@@ -87,7 +87,7 @@ class Variant:
         return [cls(format(k, "04b")) for k in range(16)]
 
     @classmethod
-    def weighted(cls, *weights) -> Variant:
+    def weighted(cls, *weights: Fraction | int | str) -> Variant:
         """The variant with these weights: one for all four bits, or four, e.g. ``Fraction(1, 3)``."""
         if len(weights) == 1:
             weights = weights * 4

@@ -145,10 +145,10 @@ def _render(robot, argument, targets, variant, cse, progress, extra_steps=0, chr
 
 
 def generate_package(
-    robot,
-    out_dir=None,
-    targets: Iterable[str] = TARGETS,
-    variant="0001",
+    robot: Robot | str | os.PathLike,
+    out_dir: str | os.PathLike | None = None,
+    targets: Iterable[str] | str = TARGETS,
+    variant: str | Variant = "0001",
     cse: bool = True,
     progress: Progress | None = None,
     christoffel: str = "recursion",

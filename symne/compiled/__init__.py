@@ -9,6 +9,7 @@ guarantees, and :class:`~symne.compiled.dynamics.CompiledDynamics` for the metho
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 import tempfile
 import warnings
@@ -38,7 +39,14 @@ class CompileWarning(UserWarning):
 _LOADED: dict[tuple, CompiledDynamics] = {}
 
 
-def compile(robot, *, variant="0001", cache=True, fallback=True, target="c") -> CompiledDynamics:  # noqa: A001
+def compile(  # noqa: A001
+    robot: Robot | str | os.PathLike,
+    *,
+    variant: str | Variant = "0001",
+    cache: bool = True,
+    fallback: bool = True,
+    target: str = "c",
+) -> CompiledDynamics:
     """Compiled dynamics of ``robot``: the numeric API's functions as methods, at C speed.
 
     Parameters

@@ -8,6 +8,7 @@ times, so a controller can ask for one sample and a plot for a whole run.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import ArgumentError
 from ._args import joint_vector, positive_number
@@ -15,11 +16,11 @@ from ._args import joint_vector, positive_number
 __all__ = ["Quintic", "Sinusoid"]
 
 
-def _times(t):
-    t = np.asarray(t, dtype=float)
-    if t.ndim > 1:
-        raise ArgumentError(f"t: expected a time or a 1-D array of times, got shape {t.shape}")
-    return t
+def _times(t: ArrayLike) -> NDArray[np.float64]:
+    times = np.asarray(t, dtype=float)
+    if times.ndim > 1:
+        raise ArgumentError(f"t: expected a time or a 1-D array of times, got shape {times.shape}")
+    return times
 
 
 class Quintic:
@@ -38,7 +39,7 @@ class Quintic:
     t_start : float
     """
 
-    def __init__(self, q_start, q_goal, duration: float, t_start: float = 0.0):
+    def __init__(self, q_start: ArrayLike, q_goal: ArrayLike, duration: float, t_start: float = 0.0) -> None:
         self.q_start = joint_vector(q_start, np.size(q_start), "q_start")
         self.q_goal = joint_vector(q_goal, self.q_start.size, "q_goal")
         self.duration = positive_number(duration, "duration")
@@ -48,10 +49,10 @@ class Quintic:
     def dof(self) -> int:
         return self.q_start.size
 
-    def __call__(self, t):
-        t = _times(t)
-        tau = np.clip((t - self.t_start) / self.duration, 0.0, 1.0)[..., None]
-        inside = ((t >= self.t_start) & (t <= self.t_start + self.duration))[..., None]
+    def __call__(self, t: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        times = _times(t)
+        tau = np.clip((times - self.t_start) / self.duration, 0.0, 1.0)[..., None]
+        inside = ((times >= self.t_start) & (times <= self.t_start + self.duration))[..., None]
         s = tau**3 * (10.0 - 15.0 * tau + 6.0 * tau**2)
         ds = 30.0 * tau**2 * (1.0 - tau) ** 2 / self.duration
         dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / self.duration**2
@@ -72,7 +73,9 @@ class Sinusoid:
         (:meth:`from_rest` builds that).
     """
 
-    def __init__(self, offset, amplitude, frequency, phase=0.0):
+    def __init__(
+        self, offset: ArrayLike, amplitude: ArrayLike, frequency: ArrayLike, phase: ArrayLike = 0.0
+    ) -> None:
         self.offset = joint_vector(offset, np.size(offset), "offset")
         n = self.offset.size
         self.amplitude = joint_vector(amplitude, n, "amplitude")
@@ -82,7 +85,7 @@ class Sinusoid:
         self.phase = joint_vector(phase, n, "phase")
 
     @classmethod
-    def from_rest(cls, q_start, amplitude, frequency) -> Sinusoid:
+    def from_rest(cls, q_start: ArrayLike, amplitude: ArrayLike, frequency: ArrayLike) -> Sinusoid:
         """A sinusoid that starts at rest at ``q_start`` and swings to ``q_start + 2 amplitude``."""
         q_start = np.asarray(q_start, dtype=float)
         amplitude = np.broadcast_to(np.asarray(amplitude, dtype=float), q_start.shape)
@@ -92,9 +95,9 @@ class Sinusoid:
     def dof(self) -> int:
         return self.offset.size
 
-    def __call__(self, t):
-        t = _times(t)[..., None]
+    def __call__(self, t: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        times = _times(t)[..., None]
         w = 2.0 * np.pi * self.frequency
-        angle = w * t + self.phase
+        angle = w * times + self.phase
         s, c = np.sin(angle), np.cos(angle)
         return self.offset + self.amplitude * s, self.amplitude * w * c, -self.amplitude * w**2 * s

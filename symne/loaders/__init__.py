@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 
@@ -30,12 +31,12 @@ def names_a_file(name_or_path) -> bool:
 
 
 def load_robot(
-    name_or_path,
+    name_or_path: str | os.PathLike | Robot,
     tip: str | None = None,
     base: str | None = None,
     *,
-    lock=None,
-    gravity=None,
+    lock: Mapping[str, float] | None = None,
+    gravity: Sequence[float] | None = None,
 ) -> Robot:
     """Load a robot: a built-in name (see ``symne robots``), a ``.toml``, ``.urdf`` or MJCF ``.xml`` file.
 

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
@@ -181,7 +182,14 @@ def skew_entry(robot: ExactRobot, state: dict, variant: str, i: int, j: int) -> 
     return fraction(eps(mdot_col[i - 1])) - fraction(c_col_j[i - 1]) - fraction(c_col_i[j - 1])
 
 
-def make_certificate(variant: str, joints: str, refutes: str | None = None, planar=False, seed=0, robot=None):
+def make_certificate(
+    variant: str | Variant,
+    joints: str,
+    refutes: str | None = None,
+    planar: bool = False,
+    seed: int = 0,
+    robot: Robot | None = None,
+) -> dict | None:
     """A certificate that ``variant`` is not skew-consistent, or ``None`` if no violation was found.
 
     Parameters
@@ -237,7 +245,7 @@ def make_certificate(variant: str, joints: str, refutes: str | None = None, plan
     return None
 
 
-def write_certificate(certificate: dict, path) -> Path:
+def write_certificate(certificate: dict, path: str | os.PathLike) -> Path:
     """Write atomically (temporary file, then rename): never a half-written certificate."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -267,7 +275,7 @@ def _field(data, key, where):
     return data[key]
 
 
-def load_certificate(path) -> dict:
+def load_certificate(path: str | os.PathLike) -> dict:
     path = Path(path)
     try:
         text = path.read_text()
@@ -282,7 +290,7 @@ def load_certificate(path) -> dict:
     return data
 
 
-def check_certificate(certificate, where: str = "certificate") -> CertificateCheck:
+def check_certificate(certificate: dict | str | os.PathLike, where: str = "certificate") -> CertificateCheck:
     """Re-check a certificate (a dict, or a path to its JSON file) exactly and in floating point.
 
     Raises
