@@ -31,11 +31,14 @@ polynomials stay integer.  The algebra judges each one: a witness (or
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 from ..dual import Dual
 from ..recursion import ne_star_sweep
 from ..variants import Variant
+from .algebras import Algebra
+from .problem import Problem
 
 #: The residuals judged for each variant, in report order.
 VARIANT_CHECKS = ("skew", "c_matches_lagrange", "ne_matches_lagrange", "equals_christoffel", "torsion_free")
@@ -61,7 +64,14 @@ class Findings:
     common_seconds: float = 0.0
 
 
-def analyse(problem, alg, variants=None, form=None, lagrange=True, progress=None) -> Findings:
+def analyse(
+    problem: Problem,
+    alg: Algebra,
+    variants: Iterable[str | Variant] | None = None,
+    form: Iterable[str | Variant] | None = None,
+    lagrange: bool = True,
+    progress: Callable[[], None] | None = None,
+) -> Findings:
     """Run the checks of ``problem`` in ``alg``.
 
     Parameters
