@@ -2,8 +2,10 @@
 
 A :class:`Routine` is plain data, independent of any target language: the
 printers turn its expressions into code and the templates lay the code out.
-:data:`CATALOGUE` lists every routine a package contains, with the docstring
-both backends share; :func:`build_routines` derives them for one robot.
+:data:`CATALOGUE` lists every routine a package contains, each
+:class:`RoutineSpec` with the docstring every target shares and its own
+derivation (``derive``), so adding a routine is one entry;
+:func:`build_routines` derives them for one robot.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import symengine as se
 import sympy
@@ -51,6 +53,10 @@ class RoutineSpec:
     route: str
     alias: str | None = None  # the routine computing the same function, which this one calls
     variant: str | None = None  # the NE* variant, if not the package's
+    #: ``derive(derivation) -> outputs``: the routine's output entries, row-major, from a
+    #: :class:`Derivation` (the robot's symbolic terms, shared between routines).  Kept on the
+    #: spec, so a routine is one registration: its documentation and its derivation together.
+    derive: Callable[[Derivation], list] | None = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -89,10 +95,49 @@ class Routine:
         return self.spec.name
 
 
-def _spec(name, summary, description, arguments, output, output_description, route, alias=None, variant=None):
+def _spec(
+    name,
+    summary,
+    description,
+    arguments,
+    output,
+    output_description,
+    route,
+    derive=None,
+    alias=None,
+    variant=None,
+):
+    if (derive is None) == (alias is None):
+        raise ValueError(
+            f"routine {name}: expected exactly one of a derivation and an alias (the routine it calls)"
+        )
     return RoutineSpec(
-        name, summary, description, tuple(arguments), output, output_description, route, alias, variant
+        name,
+        summary,
+        description,
+        tuple(arguments),
+        output,
+        output_description,
+        route,
+        alias,
+        variant,
+        derive,
     )
+
+
+def _flat(matrix) -> list:
+    return [x for row in matrix for x in row]
+
+
+def _passivity_christoffel(d: Derivation) -> list:
+    """``M qdd_r + C(q, qd) qd_r + g`` with the closed-form Christoffel ``C``."""
+    s = d.dyn.symbols
+    return [
+        a + b + c
+        for a, b, c in zip(
+            matvec(d.mass_matrix, s["qdd_r"]), matvec(d.christoffel, s["qd_r"]), d.gravity, strict=True
+        )
+    ]
 
 
 _CT_QD = "``C^T(q, qd) qd``, the velocity term of the momentum-observer residual (paper, eq. 6)."
@@ -107,6 +152,7 @@ CATALOGUE: tuple[RoutineSpec, ...] = (
         "matrix",
         "M(q)",
         CLOSED_FORM,
+        derive=lambda d: _flat(d.mass_matrix),
     ),
     _spec(
         "gravity_torques",
@@ -116,6 +162,7 @@ CATALOGUE: tuple[RoutineSpec, ...] = (
         "vector",
         "g(q)",
         CLOSED_FORM,
+        derive=lambda d: d.gravity,
     ),
     _spec(
         "coriolis_vector",
@@ -125,6 +172,7 @@ CATALOGUE: tuple[RoutineSpec, ...] = (
         "vector",
         "c(q, qd)",
         NE_STAR,
+        derive=lambda d: d.dyn.coriolis_vector(),
     ),
     _spec(
         "coriolis_vector_christoffel",
@@ -134,6 +182,7 @@ CATALOGUE: tuple[RoutineSpec, ...] = (
         "vector",
         "c(q, qd)",
         CLOSED_FORM,
+        derive=lambda d: matvec(d.christoffel, d.dyn.symbols["qd"]),
     ),
     _spec(
         "coriolis_matrix_christoffel",
@@ -144,6 +193,7 @@ CATALOGUE: tuple[RoutineSpec, ...] = (
         "matrix",
         "C(q, qd)",
         CLOSED_FORM,
+        derive=lambda d: _flat(d.christoffel),
     ),
     _spec(
         "coriolis_matrix_ne",
@@ -153,6 +203,7 @@ CATALOGUE: tuple[RoutineSpec, ...] = (
         "matrix",
         "C*(q, qd)",
         NE_STAR,
+        derive=lambda d: _flat(d.dyn.coriolis_matrix()),
     ),
     _spec(
         "coriolis_transpose_qd",
@@ -164,6 +215,7 @@ CATALOGUE: tuple[RoutineSpec, ...] = (
         "vector",
         "C^T(q, qd) qd",
         NE_STAR,
+        derive=lambda d: d.dyn.coriolis_transpose_qd_dual(),
     ),
     _spec(
         "coriolis_transpose_qd_sweeps",
@@ -173,6 +225,7 @@ CATALOGUE: tuple[RoutineSpec, ...] = (
         "vector",
         "C*^T(q, qd) qd",
         NE_STAR,
+        derive=lambda d: d.dyn.coriolis_transpose_qd_sweeps(),
     ),
     _spec(
         "coriolis_transpose_qd_christoffel",
@@ -182,6 +235,7 @@ CATALOGUE: tuple[RoutineSpec, ...] = (
         "vector",
         "C^T(q, qd) qd",
         CLOSED_FORM,
+        derive=lambda d: matvec(transpose(d.christoffel), d.dyn.symbols["qd"]),
     ),
     _spec(
         "momentum",
@@ -191,6 +245,7 @@ CATALOGUE: tuple[RoutineSpec, ...] = (
         "vector",
         "p(q, qd)",
         NE_STAR,
+        derive=lambda d: d.dyn.momentum(),
     ),
     _spec(
         "inverse_dynamics",
@@ -200,6 +255,7 @@ CATALOGUE: tuple[RoutineSpec, ...] = (
         "vector",
         "joint torques",
         NE_STAR,
+        derive=lambda d: d.dyn.inverse_dynamics(),
     ),
     _spec(
         "passivity_torque",
@@ -209,6 +265,7 @@ CATALOGUE: tuple[RoutineSpec, ...] = (
         "vector",
         "joint torques",
         NE_STAR,
+        derive=lambda d: d.dyn.passivity_torque(),
     ),
     _spec(
         "passivity_torque_christoffel",
@@ -219,6 +276,7 @@ CATALOGUE: tuple[RoutineSpec, ...] = (
         "vector",
         "joint torques",
         CLOSED_FORM,
+        derive=_passivity_christoffel,
     ),
     _spec(
         "observer_terms",
@@ -230,6 +288,7 @@ CATALOGUE: tuple[RoutineSpec, ...] = (
         "pair",
         "[p, beta]: row 0 p = M qd, row 1 beta = C^T qd - g",
         NE_STAR,
+        derive=lambda d: [x for part in d.dyn.observer_terms() for x in part],
     ),
 )
 
@@ -259,6 +318,7 @@ BY_RECURSION = {
             "matrix",
             "C(q, qd)",
             NE_STAR,
+            derive=lambda d: _flat(d.dyn.coriolis_matrix(variant=CHRISTOFFEL)),
             variant=str(CHRISTOFFEL),
         ),
         _spec(
@@ -280,6 +340,7 @@ BY_RECURSION = {
             "vector",
             "joint torques",
             NE_STAR,
+            derive=lambda d: d.dyn.passivity_torque(variant=CHRISTOFFEL),
             variant=str(CHRISTOFFEL),
         ),
     )
@@ -306,12 +367,15 @@ def argument_description(name: str) -> str:
     return ARGUMENTS[name]
 
 
-class _Derivation:
-    """The symbolic terms of one robot, each derived at most once."""
+class Derivation:
+    """The symbolic terms of one robot, each derived at most once: what a spec's ``derive`` reads.
 
-    def __init__(self, dynamics: SymbolicDynamics, christoffel: str = "recursion"):
+    ``dyn`` is the :class:`~symne.codegen.terms.SymbolicDynamics` (its ``symbols`` and sweeps);
+    the properties are the terms several routines share, and :meth:`get` caches any other.
+    """
+
+    def __init__(self, dynamics: SymbolicDynamics):
         self.dyn = dynamics
-        self.by_recursion = christoffel == "recursion"
         self._cache: dict[str, object] = {}
 
     def get(self, key: str, make: Callable[[], object]):
@@ -331,43 +395,6 @@ class _Derivation:
     def christoffel(self):
         s = self.dyn.symbols
         return self.get("C", lambda: christoffel_matrix(self.mass_matrix, s["q"], s["qd"]))
-
-    def outputs(self, name: str) -> list[se.Basic]:
-        """The output entries of routine ``name``, row-major."""
-        s, dyn = self.dyn.symbols, self.dyn
-        flat = lambda m: [x for row in m for x in row]  # noqa: E731
-        if self.by_recursion and name in BY_RECURSION:
-            spec = BY_RECURSION[name]
-            if spec.alias:
-                return self.outputs(spec.alias)
-            if name == "coriolis_matrix_christoffel":
-                return self.get("C_chr", lambda: flat(dyn.coriolis_matrix(variant=CHRISTOFFEL)))
-            return dyn.passivity_torque(variant=CHRISTOFFEL)
-        make = {
-            "mass_matrix": lambda: flat(self.mass_matrix),
-            "gravity_torques": lambda: self.gravity,
-            "coriolis_vector": dyn.coriolis_vector,
-            "coriolis_vector_christoffel": lambda: matvec(self.christoffel, s["qd"]),
-            "coriolis_matrix_christoffel": lambda: flat(self.christoffel),
-            "coriolis_matrix_ne": lambda: flat(dyn.coriolis_matrix()),
-            "coriolis_transpose_qd": dyn.coriolis_transpose_qd_dual,
-            "coriolis_transpose_qd_sweeps": dyn.coriolis_transpose_qd_sweeps,
-            "coriolis_transpose_qd_christoffel": lambda: matvec(transpose(self.christoffel), s["qd"]),
-            "momentum": dyn.momentum,
-            "inverse_dynamics": dyn.inverse_dynamics,
-            "passivity_torque": dyn.passivity_torque,
-            "observer_terms": lambda: [x for part in dyn.observer_terms() for x in part],
-            "passivity_torque_christoffel": lambda: [
-                a + b + c
-                for a, b, c in zip(
-                    matvec(self.mass_matrix, s["qdd_r"]),
-                    matvec(self.christoffel, s["qd_r"]),
-                    self.gravity,
-                    strict=True,
-                )
-            ],
-        }
-        return make[name]()
 
 
 def _share_repeated(outputs: Sequence[se.Basic]) -> tuple[list[tuple[se.Symbol, se.Basic]], list[se.Basic]]:
@@ -512,7 +539,7 @@ def build_routines(
     (:data:`CHRISTOFFEL_ROUTES`); a routine that computes the same function as
     another in the package (an alias) calls it, and its target is built too.
     """
-    derivation = _Derivation(dynamics, christoffel)
+    derivation = Derivation(dynamics)
     by_name = {spec.name: spec for spec in catalogue(christoffel)}
     built: dict[str, Routine] = {}
 
@@ -524,7 +551,7 @@ def build_routines(
             else:
                 if progress is not None:
                     progress(name)
-                built[name] = build_routine(spec, derivation.outputs(name), dynamics.n, cse)
+                built[name] = build_routine(spec, spec.derive(derivation), dynamics.n, cse)
         return built[name]
 
     for name in names:
