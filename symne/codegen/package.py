@@ -13,17 +13,23 @@ from ..variants import FACTORIZATIONS, Variant
 from .output import OutputError, check_output_dir, write_package
 from .render import TARGETS, PackageMeta, identifier, render_package
 from .routines import (
+    BY_RECURSION,
     CHRISTOFFEL_ROUTES,
     CLOSED_FORM_MAX_DOF,
     NE_STAR,
     ROUTINE_NAMES,
+    Routine,
     build_routines,
     catalogue,
 )
+from .targets import target_names
 from .terms import SymbolicDynamics
 
 #: ``progress(step, total, label)``, called as each stage starts (steps count from 1).
 Progress = Callable[[int, int, str], None]
+#: The targets of a package: names, a comma-separated str, or a function of the derived routines
+#: returning them (to choose by the size of the code, as ``symne bench`` does for a raw closed form).
+Targets = Iterable[str] | str | Callable[[list[Routine]], Iterable[str]]
 
 
 class CodegenError(ArgumentError):
@@ -31,18 +37,36 @@ class CodegenError(ArgumentError):
 
 
 def _targets(targets: Iterable[str]) -> tuple[str, ...]:
+    known = target_names()
     if isinstance(targets, str):
         targets = [t for t in targets.split(",") if t.strip()]
     chosen = []
     for t in targets:
         t = str(t).strip().lower()
-        if t not in TARGETS:
-            raise CodegenError(f"target: unknown target {t!r}: expected {' or '.join(TARGETS)}")
+        if t not in known:
+            raise CodegenError(f"target: unknown target {t!r}: expected {' or '.join(known)}")
         if t not in chosen:
             chosen.append(t)
     if not chosen:
-        raise CodegenError(f"target: expected at least one of {', '.join(TARGETS)}")
-    return tuple(t for t in TARGETS if t in chosen)  # a fixed order: the same package, however asked
+        raise CodegenError(f"target: expected at least one of {', '.join(known)}")
+    return tuple(t for t in known if t in chosen)  # a fixed order: the same package, however asked
+
+
+def _routines(routines) -> tuple[str, ...]:
+    """The routine names asked for (``None``: every routine), checked against the catalogue."""
+    if routines is None:
+        return ROUTINE_NAMES
+    if isinstance(routines, str):
+        routines = [r for r in routines.split(",") if r.strip()]
+    names = tuple(dict.fromkeys(str(r).strip() for r in routines))
+    for name in names:
+        if name not in ROUTINE_NAMES:
+            raise CodegenError(
+                f"routines: unknown routine {name!r}: expected some of {', '.join(ROUTINE_NAMES)}"
+            )
+    if not names:
+        raise CodegenError("routines: expected at least one routine name")
+    return names
 
 
 def _variant(variant) -> Variant:
@@ -59,10 +83,11 @@ def _variant(variant) -> Variant:
     return v
 
 
-def _christoffel(route, robot: Robot) -> str:
+def _christoffel(route, robot: Robot, names=ROUTINE_NAMES) -> str:
     if route not in CHRISTOFFEL_ROUTES:
         raise CodegenError(f"christoffel: expected one of {', '.join(CHRISTOFFEL_ROUTES)}, got {route!r}")
-    if route == "closed-form" and robot.dof > CLOSED_FORM_MAX_DOF:
+    closed_form = any(name in BY_RECURSION for name in names)  # the routines the route changes
+    if route == "closed-form" and closed_form and robot.dof > CLOSED_FORM_MAX_DOF:
         raise CodegenError(
             f"christoffel: the closed form is the paper's comparison route, offered up to "
             f"N = {CLOSED_FORM_MAX_DOF}; {robot.name} has {robot.dof} joints (use the default, recursion)"
@@ -99,29 +124,36 @@ def default_out_dir(robot: Robot) -> Path:
 
 def render_files(
     robot,
-    targets: Iterable[str] = TARGETS,
+    targets: Targets = TARGETS,
     variant="0001",
     cse: bool = True,
     progress: Progress | None = None,
     package_dir=None,
     christoffel: str = "recursion",
+    routines: Iterable[str] | None = None,
 ) -> dict[str, str]:
     """The files of the package for ``robot``, in memory: relative file name -> text.
 
     ``package_dir`` is the folder the package is meant for: a robot file is
-    recorded relative to it (see :func:`generate_package`).
+    recorded relative to it (see :func:`generate_package`, for the other arguments).
     """
     robot, argument = _robot(robot), _argument(robot, package_dir)
-    targets, variant = _targets(targets), _variant(variant)
-    christoffel = _christoffel(christoffel, robot)
-    return _render(robot, argument, targets, variant, cse, progress, christoffel=christoffel)[0]
+    names, variant = _routines(routines), _variant(variant)
+    targets = targets if callable(targets) else _targets(targets)
+    christoffel = _christoffel(christoffel, robot, names)
+    return _render(robot, argument, targets, variant, cse, progress, christoffel=christoffel, names=names)[0]
 
 
-def _render(robot, argument, targets, variant, cse, progress, extra_steps=0, christoffel="recursion"):
+def _render(
+    robot, argument, targets, variant, cse, progress, extra_steps=0, christoffel="recursion", names=None
+):
     """Derive and print; ``progress`` sees every stage, plus ``extra_steps`` the caller will report."""
-    specs = catalogue(christoffel)
-    derived = sum(1 for spec in specs if not spec.alias)
-    total = 1 + derived + len(ROUTINE_NAMES) + 1 + extra_steps
+    names = ROUTINE_NAMES if names is None else names
+    specs = {spec.name: spec for spec in catalogue(christoffel)}
+    # The package: the routines asked for, and the routine each alias among them calls.
+    chosen = set(names) | {specs[n].alias for n in names if specs[n].alias}
+    derived = sum(1 for n in chosen if not specs[n].alias)
+    total = 1 + derived + len(chosen) + 1 + extra_steps
     step = 0
 
     def stage(label):
@@ -132,26 +164,28 @@ def _render(robot, argument, targets, variant, cse, progress, extra_steps=0, chr
 
     stage(f"symbolic NE* terms of {robot.name} ({robot.dof} joints)")
     dynamics = SymbolicDynamics(robot, variant)
-    routes = {spec.name: spec.route for spec in specs}
 
     def derive(name):
-        how = "CSE" if cse or routes[name] == NE_STAR else "expanded, no CSE"
-        stage(f"derive {name} ({routes[name]}, {how})")
+        how = "CSE" if cse or specs[name].route == NE_STAR else "expanded, no CSE"
+        stage(f"derive {name} ({specs[name].route}, {how})")
 
-    routines = build_routines(dynamics, cse=cse, progress=derive, christoffel=christoffel)
+    routines = build_routines(dynamics, cse=cse, names=names, progress=derive, christoffel=christoffel)
+    if callable(targets):
+        targets = _targets(targets(routines))
     meta = PackageMeta.of(robot, variant, cse, targets, argument, christoffel=christoffel)
-    files = render_package(meta, routines, progress=stage)
+    files = render_package(meta, routines, progress=stage, robot=robot)
     return files, stage
 
 
 def generate_package(
     robot,
     out_dir=None,
-    targets: Iterable[str] = TARGETS,
+    targets: Targets = TARGETS,
     variant="0001",
     cse: bool = True,
     progress: Progress | None = None,
     christoffel: str = "recursion",
+    routines: Iterable[str] | None = None,
 ) -> Path:
     """Generate the standalone NumPy and C code of a robot's dynamics as a Python package.
 
@@ -162,7 +196,11 @@ def generate_package(
     out_dir : path-like, optional
         The package directory; default ``generated/<robot name>``.  It is
         replaced atomically, and only if it is empty or was generated by symne.
-    targets : iterable of {"numpy", "c"}, or a comma-separated str
+    targets : iterable of str, a comma-separated str, or callable
+        Registered targets (:mod:`symne.codegen.targets`; built in: ``"numpy"``,
+        ``"c"``, the default both), or a function called with the derived
+        routines (a list of :class:`~symne.codegen.routines.Routine`) that
+        returns them, to choose by the size of the code.
     variant : str
         The NE* variant behind ``coriolis_matrix_ne`` and ``passivity_torque``;
         one of the skew-consistent ``"0001"``, ``"1110"`` and ``"christoffel"``.
@@ -178,6 +216,9 @@ def generate_package(
         Route of the ``*_christoffel`` routines: NE* with every bit weighted
         1/2 (default, any N), or the Lagrangian closed form from the
         Christoffel symbols of ``M`` (the paper's comparison, N <= 7).
+    routines : iterable of str, optional
+        The routines of the package (names of :data:`~symne.codegen.ROUTINE_NAMES`;
+        a routine that calls another brings it along); default every routine.
 
     Returns
     -------
@@ -187,20 +228,21 @@ def generate_package(
     Raises
     ------
     CodegenError
-        Unknown target, or a variant that is not skew-consistent.
+        Unknown target or routine, or a variant that is not skew-consistent.
     OutputError
         The output folder cannot be written (checked before any work).
     symne.RobotModelError
         Unknown robot name or a bad robot file.
     """
-    targets, variant = _targets(targets), _variant(variant)
+    targets = targets if callable(targets) else _targets(targets)
+    names, variant = _routines(routines), _variant(variant)
     model = _robot(robot)
-    christoffel = _christoffel(christoffel, model)
+    christoffel = _christoffel(christoffel, model, names)
     out_dir = Path(out_dir) if out_dir is not None else default_out_dir(model)
     check_output_dir(out_dir)  # before the expensive part
     robot, argument = model, _argument(robot, out_dir)
     files, stage = _render(
-        robot, argument, targets, variant, cse, progress, extra_steps=1, christoffel=christoffel
+        robot, argument, targets, variant, cse, progress, extra_steps=1, christoffel=christoffel, names=names
     )
     stage(f"write {out_dir}")
     return write_package(files, out_dir)

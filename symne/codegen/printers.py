@@ -55,10 +55,18 @@ class BatchNumPyPrinter(_SlotMixin, NumPyPrinter):
     """NumPy expressions over arrays of shape ``(..., N)``."""
 
 
+#: Slot patterns of an argument entry: ``q[3]`` in C (``const double *``), ``q[..., 3]`` in batched NumPy.
+C_SLOT = "{name}[{i}]"
+NUMPY_SLOT = "{name}[..., {i}]"
+_STYLES = {"c": C_SLOT, "numpy": NUMPY_SLOT}
+
+
 def slots(arguments, n: int, style: str) -> dict[str, str]:
     """Symbol name to array slot, for the arguments of one routine.
 
-    ``style`` is ``"c"`` (``q[3]``) or ``"numpy"`` (``q[..., 3]``).
+    ``style`` is ``"c"`` (``q[3]``), ``"numpy"`` (``q[..., 3]``), or a pattern
+    (a target's, see :mod:`symne.codegen.targets`) with ``{name}`` and the index
+    ``{i}`` counted from 0, or ``{i1}`` counted from 1 (Julia, MATLAB, Fortran).
     """
-    pattern = {"c": "{name}[{i}]", "numpy": "{name}[..., {i}]"}[style]
-    return {f"{name}_{i}": pattern.format(name=name, i=i) for name in arguments for i in range(n)}
+    pattern = _STYLES.get(style, style)
+    return {f"{name}_{i}": pattern.format(name=name, i=i, i1=i + 1) for name in arguments for i in range(n)}

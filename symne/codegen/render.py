@@ -2,7 +2,9 @@
 
 The templates (the top-level ``templates/`` directory, shipped inside the
 package as ``symne/templates``) hold layout only: they receive every expression
-already printed, as strings, and arrange them into functions and files.
+already printed, as strings, and arrange them into functions and files.  What
+each target prints and which files it writes is its entry in
+:mod:`.targets`; this module only runs the registered targets a package asks for.
 """
 
 from __future__ import annotations
@@ -15,24 +17,13 @@ from pathlib import Path
 
 import jinja2
 
-from . import observer_step
-from .c_parts import c_parts
-from .printers import BatchNumPyPrinter, CPrinter, slots
 from .routines import Routine, argument_description
+from .targets import BUILT_IN, target, target_names, template_dirs
 
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
 
-#: Target name -> the package files it contributes (template, file name pattern).
-TARGET_FILES = {
-    "numpy": (("numpy_backend.py.j2", "numpy_backend.py"),),
-    "c": (
-        ("dynamics.h.j2", "{prefix}_dynamics.h"),
-        ("dynamics.c.j2", "{prefix}_dynamics.c"),
-        ("build.py.j2", "build.py"),
-        ("c_backend.py.j2", "c_backend.py"),
-    ),
-}
-TARGETS = tuple(TARGET_FILES)
+#: The default targets of a package: the built-in ones (see :mod:`.targets` for all registered).
+TARGETS = BUILT_IN
 
 
 @dataclass(frozen=True)
@@ -86,11 +77,12 @@ def identifier(name: str) -> str:
     return ident
 
 
-def environment() -> jinja2.Environment:
+def environment(extra_dirs=()) -> jinja2.Environment:
+    """The Jinja environment of symne's templates, then ``extra_dirs`` (a registered target's own)."""
     if not TEMPLATES.is_dir():
         raise FileNotFoundError(f"symne's code templates are missing: expected a directory at {TEMPLATES}")
     env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(TEMPLATES)),
+        loader=jinja2.FileSystemLoader([str(TEMPLATES), *map(str, extra_dirs)]),
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
         lstrip_blocks=True,
@@ -130,13 +122,9 @@ def python_literal(value) -> str:
 
 
 def _view(routine: Routine, meta: PackageMeta) -> dict:
-    """A routine as the templates see it: names, docs and printed code."""
-    spec, n = routine.spec, meta.dof
-    c = CPrinter(slots(spec.arguments, n, "c"))
-    py = BatchNumPyPrinter(slots(spec.arguments, n, "numpy"))
-    shape = routine.shape
-    indices = [(k,) if len(shape) == 1 else divmod(k, n) for k in range(len(routine.results))]
-    return {
+    """A routine as the templates see it: names, docs, and its printed code under each target's name."""
+    spec = routine.spec
+    view = {
         "name": spec.name,
         "c_name": f"{meta.prefix}_{spec.name}",
         "summary": spec.summary,
@@ -149,47 +137,28 @@ def _view(routine: Routine, meta: PackageMeta) -> dict:
         "arguments": [{"name": a, "description": argument_description(a)} for a in spec.arguments],
         "argument_names": list(spec.arguments),
         "unused_arguments": [a for a in spec.arguments if a not in routine.used_arguments],
-        "shape": shape,
+        "shape": routine.shape,
         "size": len(routine.results),
         "output_description": spec.output_description,
         "ops_before": routine.ops_before_cse,
         "ops_after": routine.ops_after_cse,
+    }
+    for name in target_names():
+        if name in view:
+            raise ValueError(f"target {name!r}: the name clashes with a routine field of the templates")
         # Print only for the targets asked for: printing is most of the time of a raw closed form.
-        "c": _c_view(routine, c) if "c" in meta.targets else None,
-        "numpy": {
-            "temporaries": [(t.name, py.doprint(e)) for t, e in routine.temporaries],
-            "results": [(idx, py.doprint(e)) for idx, e in zip(indices, routine.results, strict=True)],
-        }
-        if "numpy" in meta.targets
-        else None,
-    }
+        view[name] = target(name).print_routine(routine, meta.dof) if name in meta.targets else None
+    return view
 
 
-def _c_view(routine: Routine, printer) -> dict:
-    temporaries = [(t.name, printer.doprint(e)) for t, e in routine.temporaries]
-    results = list(enumerate(printer.doprint(e) for e in routine.results))
-    return {
-        "temporaries": temporaries,
-        "results": results,
-        # A large routine is a chain of functions: gcc's time grows about quadratically with a function.
-        "split": c_parts(routine.temporaries, temporaries, routine.results, results),
-    }
-
-
-def _observer_view(meta: PackageMeta, routines: list[Routine]) -> dict | None:
-    """The C momentum-observer step, in a package with C code and the routine it calls."""
-    if "c" not in meta.targets or observer_step.ROUTINE not in {r.name for r in routines}:
-        return None
-    return observer_step.c_view(meta.prefix, f"{meta.prefix}_{observer_step.ROUTINE}")
-
-
-def render_package(meta: PackageMeta, routines: list[Routine], progress=None) -> dict[str, str]:
+def render_package(meta: PackageMeta, routines: list[Routine], progress=None, robot=None) -> dict[str, str]:
     """The files of the package: relative file name -> text.
 
     ``progress``, if given, is called with a label before each routine is
-    printed and before the files are laid out.
+    printed and before the files are laid out.  ``robot``, if given, is passed
+    to the targets' ``package_view`` (see :mod:`.targets`).
     """
-    env = environment()
+    env = environment(template_dirs(meta.targets))
     views = []
     for r in routines:
         if progress is not None:
@@ -202,12 +171,17 @@ def render_package(meta: PackageMeta, routines: list[Routine], progress=None) ->
             **dataclasses.asdict(meta),
             "prefix": meta.prefix,
             "function_names": [r.name for r in routines],
-            "backends": tuple(f"{t}_backend" for t in meta.targets),
+            "backends": tuple(target(t).backend for t in meta.targets if target(t).backend),
         },
         "routines": views,
-        "observer": _observer_view(meta, routines),
     }
     jobs = [("package_init.py.j2", "__init__.py")]
-    for target in meta.targets:
-        jobs.extend(TARGET_FILES[target])
+    for name in meta.targets:
+        chosen = target(name)
+        if chosen.package_view is not None:
+            extra = chosen.package_view(meta, routines, robot)
+            if set(extra) & {"meta", "routines"}:
+                raise ValueError(f"target {name!r}: its package_view may not replace 'meta' or 'routines'")
+            context.update(extra)
+        jobs.extend(chosen.files)
     return {pattern.format(prefix=meta.prefix): env.get_template(t).render(context) for t, pattern in jobs}
