@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..codegen import forget_package, import_package
+from ..codegen import forget_package, generate_package, import_package
 from ..codegen.render import identifier
 from ..model import Robot
 from .c_loop import OVERHEAD, CLoopCase, CLoopUnavailableError, compiler, run_c_loop
@@ -147,31 +147,6 @@ def _failed(spec: Spec, backend: str, note: str) -> CaseResult:
     return CaseResult(spec.group, spec.routine, spec.route, backend, "failed", note)
 
 
-def _derive(robot: Robot, routines: list[str], cse: bool, christoffel: str) -> list:
-    """The routines of a package holding only ``routines``, derived as ``generate_package`` does.
-
-    ``generate_package`` always writes every routine, and at N = 10 the
-    closed-form ones alone would take hours; the benchmark needs the NE*
-    routines there, so it drives the same stages (derive, print, write) with a
-    list of routine names.
-    """
-    from ..codegen.routines import build_routines
-    from ..codegen.terms import SymbolicDynamics
-
-    return build_routines(SymbolicDynamics(robot, "0001"), cse=cse, names=routines, christoffel=christoffel)
-
-
-def _write_package(
-    robot: Robot, out_dir: Path, built: list, cse: bool, targets: tuple[str, ...], christoffel: str
-) -> Path:
-    """Print the derived routines ``built`` for ``targets`` and write them as a package."""
-    from ..codegen.output import write_package
-    from ..codegen.render import PackageMeta, render_package
-
-    meta = PackageMeta.of(robot, "0001", cse, targets, christoffel=christoffel)
-    return write_package(render_package(meta, built), out_dir)
-
-
 @contextlib.contextmanager
 def _environment(name: str, value: str):
     old = os.environ.get(name)
@@ -235,6 +210,14 @@ def _bind(backend_module, spec: Spec, arguments: tuple[str, ...]):
     return lambda s: (function, tuple(getattr(s, f) for f in fields))
 
 
+def _backend_cases(specs, backend: str, module, arguments) -> list[Case]:
+    """One timed case per spec, calling its routine in the generated ``module``."""
+    return [
+        Case(s.group, s.routine, s.route, backend, _bind(module, s, arguments[s.routine]), s.factorization)
+        for s in specs
+    ]
+
+
 def _summary(kind: str, record: dict) -> str:
     counts = record.get("operation_counts", {})
     ops = ", ".join(f"{k} {v['after_cse']}" for k, v in counts.items())
@@ -262,17 +245,24 @@ def _package_cases(robot, kind, specs, folder, checks, state, options, say, resu
     say(f"{robot.name}: deriving and printing the {kind} package ({how})")
     record: dict = {"package": kind, "cse": kind != RAW, "routines": names}
     wall, cpu = time.perf_counter(), time.process_time()
+    size = {}
+
+    def targets(built) -> tuple[str, ...]:
+        # The raw closed form is printed to C only if gcc can take it (RAW_C_MAX_OPS).
+        size["ops"] = max(r.ops_after_cse for r in built)
+        size["compiled"] = kind != RAW or options.raw_c or size["ops"] <= RAW_C_MAX_OPS
+        return ("numpy", "c") if size["compiled"] else ("numpy",)
+
     try:
         route = "recursion" if kind == REC else "closed-form"
-        built = _derive(robot, names, cse=kind != RAW, christoffel=route)
-        ops = max(r.ops_after_cse for r in built)
-        compiled = kind != RAW or options.raw_c or ops <= RAW_C_MAX_OPS
-        targets = ("numpy", "c") if compiled else ("numpy",)
-        path = _write_package(robot, out_dir, built, kind != RAW, targets, route)
+        path = generate_package(
+            robot, out_dir, targets=targets, cse=kind != RAW, christoffel=route, routines=names
+        )
     except Exception as exc:  # noqa: BLE001 - reported per case
         note = f"code generation failed: {type(exc).__name__}: {exc}".splitlines()[0][:200]
         result.cases += [_failed(s, b, note) for s in specs for b in BACKENDS]
         return
+    ops, compiled = size["ops"], size["compiled"]
     record["generate_seconds"] = time.perf_counter() - wall
     record["generate_cpu_seconds"] = time.process_time() - cpu
     record["numpy_source_bytes"] = (path / "numpy_backend.py").stat().st_size
@@ -300,17 +290,7 @@ def _package_cases(robot, kind, specs, folder, checks, state, options, say, resu
             k: {"before_cse": v["before_cse"], "after_cse": v["after_cse"], "route": v["route"]}
             for k, v in package.OPERATION_COUNTS.items()
         }
-        result.cases += [
-            Case(
-                s.group,
-                s.routine,
-                s.route,
-                BACKEND_NUMPY,
-                _bind(numpy_backend, s, arguments[s.routine]),
-                s.factorization,
-            )
-            for s in specs
-        ]
+        result.cases += _backend_cases(specs, BACKEND_NUMPY, numpy_backend, arguments)
     if not compiled:
         note = (
             f"the raw closed form has {ops:,} operations: compiling it takes gcc minutes and GBs "
@@ -325,17 +305,7 @@ def _package_cases(robot, kind, specs, folder, checks, state, options, say, resu
             with _environment("SYMNE_BUILD_DIR", str(folder / "build")):
                 c_backend = importlib.import_module(module_name + ".c_backend")
             record["c_build_seconds"] = time.perf_counter() - t
-            result.cases += [
-                Case(
-                    s.group,
-                    s.routine,
-                    s.route,
-                    BACKEND_C,
-                    _bind(c_backend, s, arguments[s.routine]),
-                    s.factorization,
-                )
-                for s in specs
-            ]
+            result.cases += _backend_cases(specs, BACKEND_C, c_backend, arguments)
         except Exception as exc:  # noqa: BLE001 - reported, not fatal
             # Without cffi or a compiler the cases are skipped; with both, a build error is a failure.
             missing = compiler() is None or importlib.util.find_spec("cffi") is None
@@ -422,8 +392,6 @@ def generated_cases(
     result = GeneratedCases()
     try:
         import symengine  # noqa: F401
-
-        from ..codegen import generate_package  # noqa: F401 - presence check
     except ImportError as exc:
         note = f"code generation unavailable ({exc})"
         result.cases = [_skip(s, b, note) for s in SPECS for b in BACKENDS]
