@@ -3,13 +3,14 @@
 Measures
 
 * how long ``symne codegen`` takes (with CSE; ``--raw`` also without);
-* every generated C function in a C loop: a harness compiled with the
-  generated source (separate translation units, ``-O2`` as the generated
-  build uses, so nothing is inlined into the loop) cycling through 64 random
-  states, best of several repeats;
-* calls from Python: the C backend through cffi, the NumPy backend, symne's
-  numeric API and Pinocchio (``computeCoriolisMatrix`` then ``C^T qd``), one
-  state per call, best of several repeats;
+* every generated C function in symne.bench's C loop (``run_harness``: the
+  harness compiled with the generated source, separate translation units,
+  ``symne.cbuild.TIMING_HARNESS``, so nothing is inlined into the loop)
+  cycling through 64 random states, best of several repeats, after a check
+  of its results against the NumPy backend;
+* calls from Python (symne.bench's timer): the C backend through cffi, the
+  NumPy backend, symne's numeric API and Pinocchio (``computeCoriolisMatrix``
+  then ``C^T qd``), one state per call, best of several repeats;
 
 and prints them beside each function's operation count after CSE.
 
@@ -21,107 +22,72 @@ Timing numbers depend on the machine and its load; run on a quiet machine.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import platform
-import shutil
-import subprocess
 import sys
 import tempfile
 import time
-import timeit
 from pathlib import Path
 
 import numpy as np
 
 import symne
+from symne.bench.c_loop import CFLAGS, CLoopCase, CLoopUnavailableError, run_harness
+from symne.bench.timing import TimingOptions, measure
 from symne.codegen import CATALOGUE, generate_package, import_package
 from symne.codegen.render import identifier
+from symne.codegen.routines import OUTPUT_SHAPES
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs" / "codegen.md"
 BEGIN, END = "<!-- bench_codegen:begin -->", "<!-- bench_codegen:end -->"
-CFLAGS = ("-std=c99", "-O2")
 STATES = 64
 
 TARGETS_NS = {"passivity_torque": 500, "coriolis_transpose_qd": 700, "coriolis_matrix_ne": 3000}
 
 
-def harness(prefix: str, n: int, iterations: int, repeats: int) -> str:
-    """A C program timing every generated function, ns per call, best of ``repeats``."""
-    lines = [
-        "#define _POSIX_C_SOURCE 199309L",
-        "#include <stdio.h>",
-        "#include <time.h>",
-        f'#include "{prefix}_dynamics.h"',
-        f"#define N {n}",
-        f"#define K {STATES}",
-        "static double now(void) { struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t);"
-        " return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec; }",
-        "static double q[K * N], qd[K * N], qdd[K * N], qd_r[K * N], qdd_r[K * N], out[N * N];",
-        "static volatile double sink;",
-        "int main(void)",
-        "{",
-        "    unsigned long s = 12345u;",
-        "    int i, r;",
-        "    for (i = 0; i < K * N; ++i) {",
-        "        double *f[5] = {q, qd, qdd, qd_r, qdd_r};",
-        "        int j;",
-        "        for (j = 0; j < 5; ++j) {",
-        "            s = s * 6364136223846793005ul + 1442695040888963407ul;",
-        "            f[j][i] = 6.0 * ((double)(s >> 11) / 9007199254740992.0) - 3.0;",
-        "        }",
-        "    }",
+def time_c_loop(package, package_dir: Path, prefix: str, n: int, workdir: Path, args) -> dict:
+    """ns per call of every generated C function in symne.bench's C loop, best of ``args.repeats``.
+
+    Each function is checked at two states against the package's NumPy backend first.
+    """
+    rng = np.random.default_rng(12345)
+    inputs = ("q", "qd", "qdd", "qd_r", "qdd_r")
+    timing = {a: rng.uniform(-3, 3, (STATES, n)) for a in inputs}
+    check = {a: rng.uniform(-3, 3, (2, n)) for a in inputs}
+    cases = [
+        CLoopCase(
+            spec.name, f"{prefix}_{spec.name}", spec.arguments, math.prod(OUTPUT_SHAPES[spec.output](n))
+        )
+        for spec in CATALOGUE
     ]
-    for spec in CATALOGUE:
-        args = "".join(f"{a} + k * N, " for a in spec.arguments)
-        lines += [
-            "    {",
-            "        double best = 1e30;",
-            f"        for (r = 0; r < {repeats}; ++r) {{",
-            "            double t0 = now(), dt;",
-            f"            for (i = 0; i < {iterations}; ++i) {{",
-            "                int k = i & (K - 1);",
-            f"                {prefix}_{spec.name}({args}out);",
-            "                sink += out[0];",
-            "            }",
-            f"            dt = (now() - t0) / {iterations};",
-            "            if (dt < best) best = dt;",
-            "        }",
-            f'        printf("{spec.name} %.1f\\n", best * 1e9);',
-            "    }",
-        ]
-    lines += ["    return 0;", "}", ""]
-    return "\n".join(lines)
-
-
-def time_c_loop(package_dir: Path, prefix: str, n: int, workdir: Path, iterations: int, repeats: int) -> dict:
-    cc = os.environ.get("CC") or shutil.which("gcc") or shutil.which("cc")
-    if cc is None:
-        raise SystemExit("bench_codegen: no C compiler for the C loop (set CC)")
-    (workdir / "harness.c").write_text(harness(prefix, n, iterations, repeats))
-    exe = workdir / "harness"
     start = time.perf_counter()
-    subprocess.run(
-        [
-            cc,
-            *CFLAGS,
-            f"-I{package_dir}",
-            str(workdir / "harness.c"),
-            str(package_dir / f"{prefix}_dynamics.c"),
-        ]
-        + ["-lm", "-o", str(exe)],
-        check=True,
-    )
-    compile_s = time.perf_counter() - start
-    result = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout.split()
-    return {
-        "compile_s": compile_s,
-        "ns": {k: float(v) for k, v in zip(result[::2], result[1::2], strict=True)},
-    }
+    try:
+        measured = run_harness(
+            cases,
+            [package_dir / f"{prefix}_dynamics.c"],
+            [f"{prefix}_dynamics.h"],
+            workdir / "c_loop",
+            timing,
+            check,
+            TimingOptions(repeat=args.repeats),
+            include_dirs=[package_dir],
+            loops=args.iterations,
+        )
+    except CLoopUnavailableError as e:
+        raise SystemExit(f"bench_codegen: {e}") from None
+    seconds = time.perf_counter() - start
+    for spec in CATALOGUE:
+        for k, got in enumerate(measured[spec.name].outputs):
+            want = getattr(package.numpy_backend, spec.name)(*(check[a][k] for a in spec.arguments))
+            assert np.allclose(got, np.ravel(want), rtol=1e-9, atol=1e-9), spec.name
+    return {"seconds": seconds, "ns": {s.name: measured[s.name].timing.best * 1e9 for s in CATALOGUE}}
 
 
-def best_us(fn, number: int, repeats: int = 7) -> float:
-    return min(timeit.repeat(fn, number=number, repeat=repeats)) / number * 1e6
+def best_us(fn, *args, min_time: float = 0.02, repeats: int = 7) -> float:
+    """Best of ``repeats`` timings of ``fn(*args)``, microseconds per call (symne.bench's timer)."""
+    return measure(fn, *args, options=TimingOptions(repeat=repeats, min_time=min_time)).best * 1e6
 
 
 def python_calls(package, robot) -> dict:
@@ -129,9 +95,9 @@ def python_calls(package, robot) -> dict:
     q, qd = rng.uniform(-2, 2, robot.dof), rng.uniform(-2, 2, robot.dof)
     c, nb = package.c_backend, package.numpy_backend
     rows = {
-        "C backend (cffi)": best_us(lambda: c.coriolis_transpose_qd(q, qd), 20000),
-        "NumPy backend": best_us(lambda: nb.coriolis_transpose_qd(q, qd), 300),
-        "symne numeric API (dual)": best_us(lambda: symne.coriolis_transpose_qd(robot, q, qd), 300),
+        "C backend (cffi)": best_us(c.coriolis_transpose_qd, q, qd),
+        "NumPy backend": best_us(nb.coriolis_transpose_qd, q, qd),
+        "symne numeric API (dual)": best_us(symne.coriolis_transpose_qd, robot, q, qd),
     }
     try:
         import pinocchio as pin
@@ -146,7 +112,7 @@ def python_calls(package, robot) -> dict:
 
         got = pinocchio_ct_qd()
         assert np.allclose(got, c.coriolis_transpose_qd(q, qd), rtol=1e-9, atol=1e-9)
-        rows["Pinocchio (computeCoriolisMatrix, C^T qd)"] = best_us(pinocchio_ct_qd, 20000)
+        rows["Pinocchio (computeCoriolisMatrix, C^T qd)"] = best_us(pinocchio_ct_qd)
     except ImportError as e:
         rows[f"Pinocchio: not available ({e.name})"] = float("nan")
     return rows
@@ -161,9 +127,9 @@ def interpreted(package, raw_package, robot) -> dict:
         raw_c(q, qd), package.numpy_backend.coriolis_matrix_christoffel(q, qd), rtol=1e-9, atol=1e-9
     )
     return {
-        "closed-form C, raw (no CSE)": best_us(lambda: raw_c(q, qd), 1, repeats=3),
-        "closed-form C, CSE": best_us(lambda: package.numpy_backend.coriolis_matrix_christoffel(q, qd), 30),
-        "NE* C*, unrolled N sweeps": best_us(lambda: package.numpy_backend.coriolis_matrix_ne(q, qd), 30),
+        "closed-form C, raw (no CSE)": best_us(raw_c, q, qd, repeats=3),
+        "closed-form C, CSE": best_us(package.numpy_backend.coriolis_matrix_christoffel, q, qd),
+        "NE* C*, unrolled N sweeps": best_us(package.numpy_backend.coriolis_matrix_ne, q, qd),
     }
 
 
@@ -172,7 +138,7 @@ def report(args, codegen_s, raw_s, loop, calls, package, raw_rows=None) -> str:
     out = [
         f"Robot `{args.robot}` ({package.DOF} joints), symne {symne.__version__}, "
         f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-        f"C loop compiled with `{' '.join(CFLAGS)}` ({loop['compile_s']:.1f} s to compile).",
+        f"C loop compiled with `{' '.join(CFLAGS)}` ({loop['seconds']:.1f} s to compile and run).",
         "",
         f"* `symne codegen {args.robot}`: {codegen_s:.1f} s (target: under 30 s)"
         + (f"; with `--no-cse --target numpy`: {raw_s:.1f} s" if raw_s is not None else ""),
@@ -233,7 +199,7 @@ def main(argv=None) -> int:
             raw_path = generate_package(args.robot, tmp / "raw", targets=("numpy",), cse=False)
             raw_s = time.perf_counter() - start
             raw_rows = interpreted(package, import_package(raw_path, "_bench_codegen_raw"), robot)
-        loop = time_c_loop(path, identifier(robot.name), robot.dof, tmp, args.iterations, args.repeats)
+        loop = time_c_loop(package, path, identifier(robot.name), robot.dof, tmp, args)
         calls = python_calls(package, robot)
         text = report(args, codegen_s, raw_s, loop, calls, package, raw_rows)
     print(text)

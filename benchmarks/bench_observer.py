@@ -18,8 +18,9 @@ symne's ``MomentumObserver.update`` (which calls the compiled step), the
 generated ``c_backend.MomentumObserver.update`` alone, symne's Python
 recurrence fed by one ``observer_terms`` call, and by the three calls
 ``momentum``, ``coriolis_transpose_qd`` and ``gravity_torques``.  When a C
-compiler is found, ``lwr3_momentum_observer_step`` is also timed in a C loop
-(the cost to a controller written in C).
+compiler is found, ``lwr3_momentum_observer_step`` is also timed in symne.bench's
+C loop (the cost to a controller written in C), 200 000 steps cycling through 64
+logged samples, best of the repeats.
 """
 
 from __future__ import annotations
@@ -27,8 +28,6 @@ from __future__ import annotations
 import argparse
 import json
 import platform
-import shutil
-import subprocess
 import tempfile
 import time
 from pathlib import Path
@@ -37,8 +36,12 @@ from types import SimpleNamespace
 import numpy as np
 
 import symne
+from symne.bench.c_loop import CPU, CLoopCase, CLoopUnavailableError, compiler, run_harness
+from symne.bench.timing import TimingOptions
 from symne.control import MomentumObserver, load_generated_backend
 from symne.control.scenarios import default_trajectory
+
+ROOT = Path(__file__).resolve().parent.parent
 
 # CPU time of this process, not wall time: on a machine shared with other jobs
 # wall time mostly measures the neighbours (it varied 2x here between runs).
@@ -62,74 +65,44 @@ def logged_trajectory(robot, duration=10.0, dt=1e-3):
 
 def generated(target):
     try:
-        return load_generated_backend("lwr3", target, root=Path(__file__).resolve().parent.parent)
+        return load_generated_backend("lwr3", target, root=ROOT)
     except ImportError:
         return None
 
 
-C_LOOP = r"""
-#define _POSIX_C_SOURCE 199309L
-#include <stdio.h>
-#include <time.h>
-#include "lwr3_dynamics.h"
-
-#define STATES %(states)d
-%(arrays)s
-
-static double cpu(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-int main(void)
-{
-    const double gains[LWR3_DOF] = {50.0, 50.0, 50.0, 50.0, 50.0, 50.0, 50.0};
-    const double thresholds[LWR3_DOF] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0};
-    lwr3_momentum_observer obs;
-    double r[LWR3_DOF], best = 1e300, sink = 0.0;
-    long k, loops = %(loops)d;
-    int repeat;
-    for (repeat = 0; repeat < %(repeat)d; ++repeat) {
-        double start, seconds;
-        lwr3_momentum_observer_init(&obs, gains, 1e-3, thresholds, 0);
-        start = cpu();
-        for (k = 0; k < loops; ++k) {
-            const int s = (int)(k %% STATES) * LWR3_DOF;
-            lwr3_momentum_observer_step(&obs, Q + s, QD + s, U + s, r);
-            sink += r[k %% LWR3_DOF];
-        }
-        seconds = cpu() - start;
-        if (seconds < best) best = seconds;
-    }
-    printf("%%.6g %%.3g\n", 1e9 * best / (double)loops, sink);
-    return 0;
-}
-"""
-
-
 def c_loop_step_ns(Q, QD, U, repeat, states=64, loops=200_000):
-    """ns of CPU per ``lwr3_momentum_observer_step`` in a C loop, or None without a C compiler."""
-    cc = shutil.which("cc") or shutil.which("gcc")
-    source = Path(__file__).resolve().parent.parent / "generated" / "lwr3"
-    if cc is None or not (source / "lwr3_dynamics.c").exists():
+    """ns of CPU per ``lwr3_momentum_observer_step`` in symne.bench's C loop, or None without a C compiler."""
+    source = ROOT / "generated" / "lwr3"
+    if compiler() is None or not (source / "lwr3_dynamics.c").exists():
         return None
-
-    def table(name, a):
-        return f"static const double {name}[{a.size}] = {{{', '.join(repr(float(x)) for x in a.ravel())}}};"
-
-    arrays = "\n".join(table(n, a[:states]) for n, a in (("Q", Q), ("QD", QD), ("U", U)))
+    n = Q.shape[1]
+    step = CLoopCase(
+        "step",
+        "lwr3_momentum_observer_step",
+        ("q", "qd", "u"),
+        n,
+        "lwr3_momentum_observer_step(&obs, {q}, {qd}, {u}, {out})",
+    )
     with tempfile.TemporaryDirectory() as tmp:
-        harness, exe = Path(tmp) / "loop.c", Path(tmp) / "loop"
-        harness.write_text(C_LOOP % {"states": states, "arrays": arrays, "loops": loops, "repeat": repeat})
-        flags = ["-std=c99", "-O2", "-ffp-contract=off"]  # as the package's build
-        subprocess.run(
-            [cc, *flags, f"-I{source}", str(harness), str(source / "lwr3_dynamics.c"), "-lm", "-o", str(exe)],
-            check=True,
+        measured = run_harness(
+            [step],
+            [source / "lwr3_dynamics.c"],
+            ["lwr3_dynamics.h"],
+            Path(tmp),
+            {"q": Q[:states], "qd": QD[:states], "u": U[:states]},
+            {"q": Q[:1], "qd": QD[:1], "u": U[:1]},
+            TimingOptions(repeat=repeat),
+            include_dirs=[source],
+            clock=CPU,  # as the rest of this script: CPU time, less disturbed by the neighbours
+            declarations=[
+                "static lwr3_momentum_observer obs;",
+                f"static const double gains[LWR3_DOF] = {{{', '.join(['50.0'] * n)}}};",
+                f"static const double thresholds[LWR3_DOF] = {{{', '.join(['1.0'] * n)}}};",
+            ],
+            setup=["lwr3_momentum_observer_init(&obs, gains, 1e-3, thresholds, 0);"],
+            loops=loops,
         )
-        out = subprocess.run([str(exe)], check=True, capture_output=True, text=True).stdout
-    return float(out.split()[0])
+    return measured["step"].timing.best * 1e9
 
 
 def main() -> None:
@@ -207,7 +180,8 @@ def main() -> None:
         results["streaming_c_three_calls_python_us"] = 1e6 * streaming_step(three, 2000)
         try:
             results["c_loop_step_ns"] = c_loop_step_ns(Q, QD, U, args.repeat)
-        except (OSError, subprocess.CalledProcessError):
+        except CLoopUnavailableError as e:
+            print(f"bench_observer: the C loop failed: {e}")
             results["c_loop_step_ns"] = None
 
     if args.json:

@@ -2,11 +2,13 @@
 
 From Python every call to the generated C pays for argument conversion and
 the cffi call (about a microsecond); a controller calling the same function
-from C pays nothing of that.  This module writes a small C program that
-calls the generated functions in a loop, compiles it with the generated
-source (``gcc -O2``, separate translation units, so nothing is inlined into
-the loop), runs it, and reads back times and the results at the check
-states, which are checked like every other case.
+from C pays nothing of that.  This module writes a small C program
+(``templates/bench_harness.c.j2``) that calls the generated functions in a
+loop, compiles it with the generated source (``-O2``,
+:data:`symne.cbuild.TIMING_HARNESS`; separate translation units, so nothing
+is inlined into the loop), runs it, and reads back times and the results at
+the check states, which are checked like every other case.  The scripts in
+``benchmarks/`` time their C through the same harness (:func:`run_harness`).
 
 The loop cycles through a few distinct states and adds one output entry to a
 ``volatile`` sink per call, so the compiler can neither hoist the call out of
@@ -15,27 +17,39 @@ the loop nor drop it.
 
 from __future__ import annotations
 
-import os
-import shutil
 import statistics
 import subprocess
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from .. import cbuild
+from ..cbuild import compiler
 from ..errors import BuildError
 from .cases import State
 from .timing import Timing, TimingOptions
 
-__all__ = ["CLoopCase", "CLoopResult", "CLoopUnavailableError", "compiler", "run_c_loop"]
+__all__ = [
+    "CLoopCase",
+    "CLoopResult",
+    "CLoopUnavailableError",
+    "compiler",
+    "harness_source",
+    "run_c_loop",
+    "run_harness",
+]
 
 # Distinct states the loop cycles through (a power of two: the index is a mask).
 _STATES = 8
-CFLAGS = ("-O2", "-std=c99")
+#: The compiler flags of the harness and of the code it times (see :mod:`symne.cbuild`).
+CFLAGS = cbuild.TIMING_HARNESS
 _FIELDS = ("q", "qd", "qd_r", "qdd_r")
 #: Key of the result for an empty function called the same way: the loop overhead per call.
 OVERHEAD = "loop overhead"
+#: Clocks of ``clock_gettime``: wall time, or this process's CPU time (less disturbed on a shared machine).
+WALL, CPU = "CLOCK_MONOTONIC", "CLOCK_PROCESS_CPUTIME_ID"
 
 
 class CLoopUnavailableError(BuildError):
@@ -46,114 +60,87 @@ class CLoopUnavailableError(BuildError):
 class CLoopCase:
     """One generated C function to time: ``name(in_1, ..., in_k, out)``.
 
-    ``inputs`` name fields of :class:`~symne.bench.cases.State` (``"q"``,
-    ``"qd"``, ``"qd_r"``, ``"qdd_r"``) in argument order; ``size`` is the
-    output length (``N`` or ``N * N``, row-major).
+    ``inputs`` name input tables (for :func:`run_c_loop`, fields of
+    :class:`~symne.bench.cases.State`: ``"q"``, ``"qd"``, ``"qd_r"``,
+    ``"qdd_r"``) in argument order; ``size`` is the output length (``N`` or
+    ``N * N``, row-major).  ``call``, if given, is the C call instead, with
+    ``{input}`` for each input's row and ``{out}`` (a stateful function, say).
     """
 
     key: str
     name: str
     inputs: tuple[str, ...]
     size: int
+    call: str | None = None
+
+    def c_call(self, table: str) -> str:
+        """The call on row ``s`` of the ``table`` (``timing`` or ``check``) tables."""
+        pattern = self.call or f"{self.name}({''.join(f'{{{f}}}, ' for f in self.inputs)}{{out}})"
+        return pattern.format(out="out", **{f: f"{table}_{f}[s]" for f in self.inputs})
 
 
-def compiler() -> str | None:
-    """The C compiler to use (``$CC``, else ``cc``/``gcc``/``clang`` on the PATH), or None."""
-    for name in (os.environ.get("CC"), "cc", "gcc", "clang"):
-        if name and shutil.which(name):
-            return name
-    return None
+_NOTHING = CLoopCase(OVERHEAD, "nothing", (), 1)
 
 
-def _array(values) -> str:
-    return "{" + ", ".join(repr(float(v)) for v in values) + "}"
+def harness_source(
+    headers: Sequence[str],
+    cases: Sequence[CLoopCase],
+    timing_tables: Mapping[str, np.ndarray],
+    check_tables: Mapping[str, np.ndarray],
+    clock: str = WALL,
+    declarations: Sequence[str] = (),
+    setup: Sequence[str] = (),
+    loops: int = 0,
+) -> str:
+    """The C program (``templates/bench_harness.c.j2``): input tables, one function per case, a timing main.
 
+    ``timing_tables`` and ``check_tables`` map each input name to an array of
+    rows (one state each); the timing rows must be a power of two in number.
+    Case 0 is an empty function called the same way (:data:`OVERHEAD`).
+    ``loops`` calls make a repetition; 0 (default): the fewest of 1, 2, 5,
+    10, ... lasting the harness's ``MIN_TIME`` argument, as ``timeit`` does.
+    """
+    from ..codegen.render import environment
 
-def _state_block(name: str, states: list[State], field: str, n: int) -> str:
-    rows = ",\n    ".join(_array(getattr(s, field)) for s in states)
-    return f"static const double {name}_{field}[{len(states)}][{n}] = {{\n    {rows}\n}};"
-
-
-def _case_functions(index: int, case: CLoopCase) -> str:
-    """``case_<k>_time(s, out)`` and ``case_<k>_check(s, out)``: one call at row ``s`` of a state table."""
-    out = []
-    for table in ("timing", "check"):
-        args = ", ".join(f"{table}_{f}[s]" for f in case.inputs)
-        out.append(f"static void case_{index}_{table}(int s, double *out) {{ {case.name}({args}, out); }}")
-    return "\n".join(out)
-
-
-def harness_source(header: str, cases: list[CLoopCase], timing_states, check_states, n: int) -> str:
-    """The C program: state tables, one function per case, and a main that times and prints."""
-    parts = [
-        "/* symne bench: C-loop timing harness (generated at run time, not part of symne's output). */",
-        "#define _POSIX_C_SOURCE 199309L",
-        "#include <stdio.h>",
-        "#include <stdlib.h>",
-        "#include <time.h>",
-        f'#include "{header}"',
-        "",
-        "static volatile double sink;",
-        "static double now(void) {",
-        "    struct timespec t;",
-        "    clock_gettime(CLOCK_MONOTONIC, &t);",
-        "    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;",
-        "}",
+    states = {len(t) for t in timing_tables.values()} or {1}
+    checks = {len(t) for t in check_tables.values()} or {1}
+    if len(states) != 1 or len(checks) != 1:
+        raise ValueError("harness_source: every timing table, and every check table, needs the same rows")
+    (states,), (checks,) = states, checks
+    if states & (states - 1):
+        raise ValueError(f"harness_source: the timing rows must be a power of two in number, got {states}")
+    used = dict.fromkeys(f for c in cases for f in c.inputs)
+    tables = [
+        {
+            "name": f"{kind}_{f}",
+            "rows": [[repr(float(v)) for v in row] for row in rows],
+            "width": rows.shape[1],
+        }
+        for kind, source in (("timing", timing_tables), ("check", check_tables))
+        for f in used
+        for rows in [np.atleast_2d(np.asarray(source[f], dtype=float))]
     ]
-    parts += [_state_block("timing", timing_states, f, n) for f in _FIELDS]
-    parts += [_state_block("check", check_states, f, n) for f in _FIELDS]
-    # Case 0 calls an empty function the same way: the loop's own cost per call.
-    parts.append("static void nothing(double *out) { out[0] = 0.0; }")
-    parts.append("static void case_0_timing(int s, double *out) { (void)s; nothing(out); }")
-    parts.append("static void case_0_check(int s, double *out) { (void)s; nothing(out); }")
-    cases = [CLoopCase(OVERHEAD, "nothing", (), 1)] + list(cases)
-    parts += [_case_functions(k, c) for k, c in enumerate(cases) if k > 0]
-    size = max(c.size for c in cases)
-    table = ", ".join(f"case_{k}_timing" for k in range(len(cases)))
-    checks = ", ".join(f"case_{k}_check" for k in range(len(cases)))
-    sizes = ", ".join(str(c.size) for c in cases)
-    parts += [
-        f"static void (*const timed[])(int, double *) = {{{table}}};",
-        f"static void (*const checked[])(int, double *) = {{{checks}}};",
-        f"static const int sizes[] = {{{sizes}}};",
-        "",
-        "static double run(int k, long loops) {",
-        f"    double out[{size}];",
-        "    double t0 = now();",
-        "    for (long i = 0; i < loops; ++i) {",
-        f"        timed[k]((int)(i & {_STATES - 1}), out);",
-        "        sink += out[0];",
-        "    }",
-        "    return now() - t0;",
-        "}",
-        "",
-        "int main(int argc, char **argv) {",
-        '    if (argc != 3) { fprintf(stderr, "usage: harness REPEAT MIN_TIME\\n"); return 2; }',
-        "    int repeat = atoi(argv[1]);",
-        "    double min_time = atof(argv[2]);",
-        f"    double out[{size}];",
-        f"    for (int k = 0; k < {len(cases)}; ++k) {{",
-        f"        for (int s = 0; s < {len(check_states)}; ++s) {{",
-        "            checked[k](s, out);",
-        '            printf("check %d %d", k, s);',
-        '            for (int i = 0; i < sizes[k]; ++i) printf(" %.17g", out[i]);',
-        '            printf("\\n");',
-        "        }",
-        "        long loops = 1;",  # warm-up and autorange, 1-2-5 like timeit
-        "        for (;;) {",
-        "            if (run(k, loops) >= min_time) break;",
-        "            if (run(k, 2 * loops) >= min_time) { loops *= 2; break; }",
-        "            if (run(k, 5 * loops) >= min_time) { loops *= 5; break; }",
-        "            loops *= 10;",
-        "        }",
-        '        printf("time %d %ld", k, loops);',
-        '        for (int r = 0; r < repeat; ++r) printf(" %.9g", run(k, loops));',
-        '        printf("\\n");',
-        "    }",
-        "    return 0;",
-        "}",
+    everything = [_NOTHING, *cases]
+    views = [
+        {"index": k, "timing": c.c_call("timing"), "check": c.c_call("check"), "size": c.size}
+        for k, c in enumerate(everything)
     ]
-    return "\n".join(parts) + "\n"
+    return (
+        environment()
+        .get_template("bench_harness.c.j2")
+        .render(
+            headers=list(headers),
+            clock=clock,
+            states=states,
+            checks=checks,
+            tables=tables,
+            declarations=list(declarations),
+            setup=list(setup),
+            cases=views,
+            size=max(c.size for c in everything),
+            loops=int(loops),
+        )
+    )
 
 
 @dataclass(frozen=True)
@@ -162,6 +149,58 @@ class CLoopResult:
 
     timing: Timing
     outputs: list[np.ndarray]
+
+
+def run_harness(
+    cases: Sequence[CLoopCase],
+    sources: Sequence[Path],
+    headers: Sequence[str],
+    work: Path,
+    timing_tables: Mapping[str, np.ndarray],
+    check_tables: Mapping[str, np.ndarray],
+    options: TimingOptions,
+    include_dirs: Sequence[Path] = (),
+    clock: str = WALL,
+    declarations: Sequence[str] = (),
+    setup: Sequence[str] = (),
+    loops: int = 0,
+    flags: Sequence[str] = CFLAGS,
+    timeout: float = 3600.0,
+) -> dict[str, CLoopResult]:
+    """Write, compile (each source its own object: the loop cannot inline what it times) and run the harness.
+
+    Returns ``{case.key: CLoopResult}``, with :data:`OVERHEAD` too.  See
+    :func:`harness_source` for the tables, ``clock``, ``declarations`` (file
+    scope C), ``setup`` (statements run once, before any call) and ``loops``.
+
+    Raises
+    ------
+    CLoopUnavailableError
+        No compiler, a compile error, or the program failed.
+    """
+    work.mkdir(parents=True, exist_ok=True)
+    harness = work / "bench_loop.c"
+    text = harness_source(headers, cases, timing_tables, check_tables, clock, declarations, setup, loops)
+    harness.write_text(text, encoding="utf-8")
+    exe = work / "bench_loop"
+    try:
+        cbuild.build_program([*sources, harness], exe, flags, include_dirs, timeout, what="the C loop")
+    except cbuild.CBuildError as exc:
+        raise CLoopUnavailableError(str(exc)) from None
+    try:
+        proc = subprocess.run(
+            [str(exe), str(options.repeat), repr(float(options.min_time))],
+            capture_output=True,
+            text=True,
+            timeout=timeout,
+            check=False,
+        )
+    except subprocess.TimeoutExpired:
+        raise CLoopUnavailableError(f"C loop did not finish within {timeout:g} s") from None
+    if proc.returncode != 0:
+        raise CLoopUnavailableError(f"C loop exited with {proc.returncode}: {proc.stderr.strip()[:200]}")
+    checks = len(next(iter(check_tables.values()))) if check_tables else 1
+    return _parse(proc.stdout, [_NOTHING, *cases], checks)
 
 
 def run_c_loop(
@@ -176,61 +215,27 @@ def run_c_loop(
     include_dirs: tuple[Path, ...] = (),
     timeout: float = 3600.0,
 ) -> dict[str, CLoopResult]:
-    """Compile and run the harness for ``cases``; return ``{case.key: CLoopResult}``.
+    """Time ``cases`` of ``source`` at ``timing_state`` and 7 states near it (see :func:`run_harness`).
 
-    The result also holds :data:`OVERHEAD`: an empty function timed the same way.
-
-    Raises
-    ------
-    CLoopUnavailableError
-        No compiler, a compile error, or the program failed.
+    The outputs are those at ``check_states``.
     """
-    cc = compiler()
-    if cc is None:
-        raise CLoopUnavailableError("no C compiler found (set CC, or install gcc)")
-    work.mkdir(parents=True, exist_ok=True)
     # The loop's states: the timing state and small perturbations of it.
     rng = np.random.default_rng(12345)
     states = [timing_state] + [
-        State(
-            *(getattr(timing_state, f) + 1e-3 * rng.standard_normal(n) for f in ("q", "qd", "qd_r", "qdd_r"))
-        )
+        State(*(getattr(timing_state, f) + 1e-3 * rng.standard_normal(n) for f in _FIELDS))
         for _ in range(_STATES - 1)
     ]
-    harness = work / "bench_loop.c"
-    harness.write_text(harness_source(header.name, cases, states, check_states, n), encoding="utf-8")
-    exe = work / "bench_loop"
-    includes = [f"-I{d}" for d in (header.parent, *include_dirs)]
-    # Generated code as its own object file: the loop cannot inline it.
-    objects = []
-    for src in (source, harness):
-        obj = work / (src.stem + ".o")
-        _compile([cc, *CFLAGS, *includes, "-c", str(src), "-o", str(obj)], timeout)
-        objects.append(str(obj))
-    _compile([cc, *objects, "-o", str(exe), "-lm"], timeout)
-    try:
-        proc = subprocess.run(
-            [str(exe), str(options.repeat), repr(float(options.min_time))],
-            capture_output=True,
-            text=True,
-            timeout=timeout,
-            check=False,
-        )
-    except subprocess.TimeoutExpired:
-        raise CLoopUnavailableError(f"C loop did not finish within {timeout:g} s") from None
-    if proc.returncode != 0:
-        raise CLoopUnavailableError(f"C loop exited with {proc.returncode}: {proc.stderr.strip()[:200]}")
-    return _parse(proc.stdout, [CLoopCase(OVERHEAD, "nothing", (), 1)] + list(cases), len(check_states))
-
-
-def _compile(command: list[str], timeout: float) -> None:
-    try:
-        proc = subprocess.run(command, capture_output=True, text=True, timeout=timeout, check=False)
-    except subprocess.TimeoutExpired:
-        raise CLoopUnavailableError(f"compiling the C loop took over {timeout:g} s") from None
-    if proc.returncode != 0:
-        first = next((line for line in proc.stderr.splitlines() if "error" in line), proc.stderr.strip())
-        raise CLoopUnavailableError(f"C loop did not compile: {first[:200]}")
+    return run_harness(
+        cases,
+        [source],
+        [header.name],
+        work,
+        {f: np.array([getattr(s, f) for s in states]) for f in _FIELDS},
+        {f: np.array([getattr(s, f) for s in check_states]) for f in _FIELDS},
+        options,
+        include_dirs=(header.parent, *include_dirs),
+        timeout=timeout,
+    )
 
 
 def _parse(stdout: str, cases: list[CLoopCase], n_checks: int) -> dict[str, CLoopResult]:
