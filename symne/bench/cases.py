@@ -11,7 +11,7 @@ fast wrong answer shows up as a failed check, not as a win.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from functools import cached_property
 from typing import Any
 
@@ -184,17 +184,11 @@ class CaseResult:
     extra: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict:
-        return {
-            "group": self.group,
-            "function": self.function,
-            "route": self.route,
-            "backend": self.backend,
-            "status": self.status,
-            "note": self.note,
-            "timing": None if self.timing is None else self.timing.to_dict(),
-            "error": self.error,
-            **({"extra": self.extra} if self.extra else {}),
-        }
+        """The fields as plain data (``timing`` as :meth:`Timing.to_dict`); ``extra`` only if not empty."""
+        out = asdict(self)
+        if not out["extra"]:
+            del out["extra"]
+        return out
 
 
 def skipped(group: str, function: str, route: str, backend: str, note: str) -> CaseResult:
@@ -262,7 +256,7 @@ def numeric_cases(robot: Robot) -> list[Case]:
 
 def compiled_cases(robot: Robot) -> list[Case] | list[CaseResult]:
     """The methods of ``symne.compile(robot)`` (generated C through cffi), or skipped results saying why."""
-    names = [
+    rows = [
         ("coriolis_matrix", "symne.compile(robot).coriolis_matrix", "NE* C*, N sweeps (C)", "ne_star"),
         (
             "coriolis_transpose_qd",
@@ -278,14 +272,24 @@ def compiled_cases(robot: Robot) -> list[Case] | list[CaseResult]:
     try:
         dyn = compile(robot, fallback=False)
     except CompileError as exc:
-        return [skipped(g, f, r, "symne.compile", str(exc)) for g, f, r, _ in names]
+        return _skipped_rows("symne.compile", rows, str(exc), with_route=True)
     calls = {
         "coriolis_matrix": lambda s: (dyn.coriolis_matrix, (s.q, s.qd)),
         "coriolis_transpose_qd": lambda s: (dyn.coriolis_transpose_qd, (s.q, s.qd)),
         "passivity_torque": lambda s: (dyn.passivity_torque, (s.q, s.qd, s.qd_r, s.qdd_r)),
         "inverse_dynamics": lambda s: (dyn.rnea, (s.q, s.qd, s.qdd_r)),
     }
-    return [Case(g, f, r, "symne.compile", calls[g], fact) for g, f, r, fact in names]
+    return _row_cases("symne.compile", rows, calls)
+
+
+def _row_cases(backend: str, rows, calls) -> list[Case]:
+    """One case per row ``(group, function, route, factorization)``, timing ``calls[group]``."""
+    return [Case(g, f, r, backend, calls[g], fact) for g, f, r, fact in rows]
+
+
+def _skipped_rows(backend: str, rows, note: str, with_route: bool = False) -> list[CaseResult]:
+    """The rows as skipped results (route ``"-"`` unless ``with_route``)."""
+    return [skipped(g, f, r if with_route else "-", backend, note) for g, f, r, _ in rows]
 
 
 # --- Pinocchio ------------------------------------------------------------------------
@@ -302,57 +306,41 @@ def _pinocchio_passivity(pin, model, data, zero, q, qd, qd_r, qdd_r):
 
 def pinocchio_cases(robot: Robot) -> list[Case] | list[CaseResult]:
     """Pinocchio (C++, called from Python) on the same robot, or skipped results saying why."""
-    names = [
-        ("coriolis_matrix", "pinocchio.computeCoriolisMatrix"),
-        ("coriolis_transpose_qd", "pinocchio.computeCoriolisMatrix(...).T @ qd"),
-        ("passivity_torque", "pinocchio.rnea(q, 0, qdd_r) + computeCoriolisMatrix(q, qd) @ qd_r"),
-        ("inverse_dynamics", "pinocchio.rnea"),
+    rows = [
+        ("coriolis_matrix", "pinocchio.computeCoriolisMatrix", "Christoffel, recursive (C++)", "christoffel"),
+        (
+            "coriolis_transpose_qd",
+            "pinocchio.computeCoriolisMatrix(...).T @ qd",
+            "Christoffel matrix, transposed",
+            "christoffel",
+        ),
+        (
+            "passivity_torque",
+            "pinocchio.rnea(q, 0, qdd_r) + computeCoriolisMatrix(q, qd) @ qd_r",
+            "NE for M qdd_r + g, matrix C (C++)",
+            "christoffel",
+        ),
+        ("inverse_dynamics", "pinocchio.rnea", "NE, one sweep (C++)", None),
     ]
     try:
         import pinocchio as pin
 
         from ..interop.pinocchio import to_pinocchio
     except ImportError as exc:
-        note = f"Pinocchio unavailable ({exc}); {pip_install('pin')}"
-        return [skipped(g, f, "-", "Pinocchio", note) for g, f in names]
+        return _skipped_rows("Pinocchio", rows, f"Pinocchio unavailable ({exc}); {pip_install('pin')}")
     model = to_pinocchio(robot)
     data = model.createData()
-    return [
-        Case(
-            "coriolis_matrix",
-            names[0][1],
-            "Christoffel, recursive (C++)",
-            "Pinocchio",
-            lambda s: (pin.computeCoriolisMatrix, (model, data, s.q, s.qd)),
-            "christoffel",
+    zero = np.zeros(robot.dof)
+    calls = {
+        "coriolis_matrix": lambda s: (pin.computeCoriolisMatrix, (model, data, s.q, s.qd)),
+        "coriolis_transpose_qd": lambda s: (_pinocchio_transpose_qd, (pin, model, data, s.q, s.qd)),
+        "passivity_torque": lambda s: (
+            _pinocchio_passivity,
+            (pin, model, data, zero, s.q, s.qd, s.qd_r, s.qdd_r),
         ),
-        Case(
-            "coriolis_transpose_qd",
-            names[1][1],
-            "Christoffel matrix, transposed",
-            "Pinocchio",
-            lambda s: (_pinocchio_transpose_qd, (pin, model, data, s.q, s.qd)),
-            "christoffel",
-        ),
-        Case(
-            "passivity_torque",
-            names[2][1],
-            "NE for M qdd_r + g, matrix C (C++)",
-            "Pinocchio",
-            lambda s: (
-                _pinocchio_passivity,
-                (pin, model, data, np.zeros(robot.dof), s.q, s.qd, s.qd_r, s.qdd_r),
-            ),
-            "christoffel",
-        ),
-        Case(
-            "inverse_dynamics",
-            names[3][1],
-            "NE, one sweep (C++)",
-            "Pinocchio",
-            lambda s: (pin.rnea, (model, data, s.q, s.qd, s.qdd_r)),
-        ),
-    ]
+        "inverse_dynamics": lambda s: (pin.rnea, (model, data, s.q, s.qd, s.qdd_r)),
+    }
+    return _row_cases("Pinocchio", rows, calls)
 
 
 # --- Robotics Toolbox -----------------------------------------------------------------
@@ -370,46 +358,35 @@ def toolbox_cases(robot: Robot) -> list[Case] | list[CaseResult]:
     """The Robotics Toolbox for Python on the same robot, or skipped results saying why."""
     from .toolbox import ToolboxUnavailableError, to_toolbox
 
-    names = [
-        ("coriolis_matrix", "roboticstoolbox DHRobot.coriolis"),
-        ("coriolis_transpose_qd", "roboticstoolbox coriolis(...).T @ qd"),
-        ("passivity_torque", "roboticstoolbox inertia + coriolis + gravload"),
-        ("inverse_dynamics", "roboticstoolbox DHRobot.rne"),
+    rows = [
+        (
+            "coriolis_matrix",
+            "roboticstoolbox DHRobot.coriolis",
+            "Christoffel, N(N+1)/2 NE calls",
+            "christoffel",
+        ),
+        (
+            "coriolis_transpose_qd",
+            "roboticstoolbox coriolis(...).T @ qd",
+            "Christoffel matrix, transposed",
+            "christoffel",
+        ),
+        (
+            "passivity_torque",
+            "roboticstoolbox inertia + coriolis + gravload",
+            "matrices M, C, g",
+            "christoffel",
+        ),
+        ("inverse_dynamics", "roboticstoolbox DHRobot.rne", "NE, one sweep (C extension)", None),
     ]
     try:
         model = to_toolbox(robot)
     except ToolboxUnavailableError as exc:
-        return [skipped(g, f, "-", "Robotics Toolbox", str(exc)) for g, f in names]
-    return [
-        Case(
-            "coriolis_matrix",
-            names[0][1],
-            "Christoffel, N(N+1)/2 NE calls",
-            "Robotics Toolbox",
-            lambda s: (model.coriolis, (s.q, s.qd)),
-            "christoffel",
-        ),
-        Case(
-            "coriolis_transpose_qd",
-            names[1][1],
-            "Christoffel matrix, transposed",
-            "Robotics Toolbox",
-            lambda s: (_toolbox_transpose_qd, (model, s.q, s.qd)),
-            "christoffel",
-        ),
-        Case(
-            "passivity_torque",
-            names[2][1],
-            "matrices M, C, g",
-            "Robotics Toolbox",
-            lambda s: (_toolbox_passivity, (model, s.q, s.qd, s.qd_r, s.qdd_r)),
-            "christoffel",
-        ),
-        Case(
-            "inverse_dynamics",
-            names[3][1],
-            "NE, one sweep (C extension)",
-            "Robotics Toolbox",
-            lambda s: (model.rne, (s.q, s.qd, s.qdd_r)),
-        ),
-    ]
+        return _skipped_rows("Robotics Toolbox", rows, str(exc))
+    calls = {
+        "coriolis_matrix": lambda s: (model.coriolis, (s.q, s.qd)),
+        "coriolis_transpose_qd": lambda s: (_toolbox_transpose_qd, (model, s.q, s.qd)),
+        "passivity_torque": lambda s: (_toolbox_passivity, (model, s.q, s.qd, s.qd_r, s.qdd_r)),
+        "inverse_dynamics": lambda s: (model.rne, (s.q, s.qd, s.qdd_r)),
+    }
+    return _row_cases("Robotics Toolbox", rows, calls)

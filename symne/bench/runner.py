@@ -11,7 +11,7 @@ import os
 import platform
 import tempfile
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -96,15 +96,8 @@ class RobotResult:
     limits: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
-        return {
-            "robot": self.robot,
-            "dof": self.dof,
-            "fingerprint": self.fingerprint,
-            "limits": self.limits,
-            "cases": [c.to_dict() for c in self.cases],
-            "codegen": self.codegen,
-            "notes": self.notes,
-        }
+        """The fields as plain data, each case as :meth:`CaseResult.to_dict`."""
+        return {**asdict(self), "cases": [c.to_dict() for c in self.cases]}
 
 
 @dataclass
