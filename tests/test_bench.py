@@ -110,6 +110,36 @@ def test_c_loop_times_and_returns_the_function_results(tmp_path):
     assert got["sum"].timing.per_call > 0 and got["sum"].timing.calls >= 1
 
 
+def test_the_harness_runs_a_stateful_call_after_its_setup_with_a_fixed_count_on_the_cpu_clock(tmp_path):
+    """bench_observer's use: file-scope state, a setup statement, a call pattern, CPU time, fixed loops."""
+    from symne.bench.c_loop import CPU, CLoopCase, compiler, run_harness
+
+    if compiler() is None:
+        pytest.skip("no C compiler")
+    (tmp_path / "acc.h").write_text("void acc_add(double *acc, const double *q, double *out);\n")
+    (tmp_path / "acc.c").write_text(
+        '#include "acc.h"\n'
+        "void acc_add(double *acc, const double *q, double *out) { *acc += q[0]; out[0] = *acc; }\n"
+    )
+    case = CLoopCase("acc", "acc_add", ("q",), 1, "acc_add(&total, {q}, {out})")
+    got = run_harness(
+        [case],
+        [tmp_path / "acc.c"],
+        ["acc.h"],
+        tmp_path / "work",
+        {"q": np.zeros((4, 2))},
+        {"q": np.array([[1.0, 0.0], [2.0, 0.0]])},
+        TimingOptions(repeat=3),
+        include_dirs=[tmp_path],
+        clock=CPU,
+        declarations=["static double total;"],
+        setup=["total = 10.0;"],
+        loops=1000,
+    )
+    assert [float(o[0]) for o in got["acc"].outputs] == [11.0, 13.0]  # the setup ran once, before the checks
+    assert got["acc"].timing.calls == 3000
+
+
 # --- checks can fail ------------------------------------------------------------------
 
 

@@ -196,3 +196,15 @@ def test_every_routine_derives_its_own_outputs_in_its_shape(route):
             assert len(spec.derive(derivation)) == size, spec.name
     with pytest.raises(ValueError, match="exactly one of a derivation and an alias"):
         _spec("nothing", "", "", ["q"], "vector", "", "NE*")
+
+
+def test_the_package_build_flags_come_from_cbuild(monkeypatch):
+    """build.py stays standalone: symne.cbuild's flags are written into it when it is generated."""
+    from symne import cbuild
+
+    assert (
+        'COMPILE_ARGS = ("-std=c99", "-O1", "-g0", "-ffp-contract=off")'
+        in render_golden("planar2r")["build.py"]
+    )
+    monkeypatch.setattr(cbuild, "PACKAGE_BUILD", ("-std=c99", "-O2"))
+    assert 'COMPILE_ARGS = ("-std=c99", "-O2")\n' in render_files("planar2r", targets="c")["build.py"]

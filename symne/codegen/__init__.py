@@ -10,6 +10,8 @@ Layers, one module each: :mod:`.terms` runs the one NE* recursion on
 symengine scalars; :mod:`.christoffel` differentiates ``M``; :mod:`.routines`
 says what each generated function is (inputs, output, assignments after CSE);
 :mod:`.printers` are SymPy's C99 and NumPy printers with array slots;
+:mod:`.targets` registers each target (printer, slots, views, templates):
+a new language is one :func:`register_target`;
 :mod:`.render` lays the printed code out with the Jinja templates;
 :mod:`.output` writes the package atomically; :mod:`.check` verifies that a
 committed package is what the generator writes today.
@@ -25,6 +27,7 @@ from .package import (
     render_files,
 )
 from .routines import CATALOGUE, ROUTINE_NAMES
+from .targets import Target, register_target, target_names
 
 __all__ = [
     "CATALOGUE",
@@ -35,5 +38,8 @@ __all__ = [
     "forget_package",
     "generate_package",
     "import_package",
+    "register_target",
     "render_files",
+    "Target",
+    "target_names",
 ]
