@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 import symne
-from symne.bench.c_loop import CFLAGS, CLoopCase, CLoopUnavailableError, run_harness
+from symne.bench.c_loop import CFLAGS, OVERHEAD, CLoopCase, CLoopUnavailableError, run_harness
 from symne.bench.timing import TimingOptions, measure
 from symne.codegen import CATALOGUE, generate_package, import_package
 from symne.codegen.render import identifier
@@ -82,7 +82,11 @@ def time_c_loop(package, package_dir: Path, prefix: str, n: int, workdir: Path, 
         for k, got in enumerate(measured[spec.name].outputs):
             want = getattr(package.numpy_backend, spec.name)(*(check[a][k] for a in spec.arguments))
             assert np.allclose(got, np.ravel(want), rtol=1e-9, atol=1e-9), spec.name
-    return {"seconds": seconds, "ns": {s.name: measured[s.name].timing.best * 1e9 for s in CATALOGUE}}
+    return {
+        "seconds": seconds,
+        "ns": {s.name: measured[s.name].timing.best * 1e9 for s in CATALOGUE},
+        "overhead_ns": measured[OVERHEAD].timing.best * 1e9,
+    }
 
 
 def best_us(fn, *args, min_time: float = 0.02, repeats: int = 7) -> float:
@@ -138,7 +142,8 @@ def report(args, codegen_s, raw_s, loop, calls, package, raw_rows=None) -> str:
     out = [
         f"Robot `{args.robot}` ({package.DOF} joints), symne {symne.__version__}, "
         f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-        f"C loop compiled with `{' '.join(CFLAGS)}` ({loop['seconds']:.1f} s to compile and run).",
+        f"C loop compiled with `{' '.join(CFLAGS)}` ({loop['seconds']:.1f} s to compile and run; "
+        f"an empty function called the same way takes {loop['overhead_ns']:.1f} ns, included below).",
         "",
         f"* `symne codegen {args.robot}`: {codegen_s:.1f} s (target: under 30 s)"
         + (f"; with `--no-cse --target numpy`: {raw_s:.1f} s" if raw_s is not None else ""),
