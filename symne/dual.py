@@ -77,8 +77,8 @@ def lift_joint(q, cos, sin, qd, zero=0.0):
 
     The ``eps`` parts are the time derivatives: ``q' = qd``,
     ``cos' = -sin qd``, ``sin' = cos qd``.  ``None`` is an exact zero, as in
-    :mod:`symne.algebra`; a joint without an angle (``cos`` is ``None``, a
-    prismatic joint) keeps ``None`` for ``cos`` and ``sin``.  ``zero`` fills a
+    :mod:`symne.algebra`; a joint without an angle (``cos`` is ``None``: one
+    that does not turn) keeps ``None`` for ``cos`` and ``sin``.  ``zero`` fills a
     ``None`` part of a dual in the caller's scalar type.
     """
     q = dual(q, qd, zero)

@@ -13,7 +13,8 @@ recursion uses, so the kinematics cannot drift from the dynamics:
   the first joint's fixed pre-translation in the base frame;
 * the link-frame origin is ``O_i = P_i + W_i (to_com_i - com_i)``, since
   ``to_com`` runs from ``P_i`` to the centre of mass ``com_i`` (link frame);
-* a prismatic joint slides ``to_next`` and ``to_com`` by ``q_i`` along its axis.
+* a joint that slides moves ``to_next`` and ``to_com`` by ``b q_i`` along its
+  axis (``b`` its kind's linear part, :mod:`symne.joints`: 1, or the pitch).
 
 Links are numbered as the model numbers them: joint ``k`` moves link ``k``,
 ``k = 1..N``; a point on link ``k`` is given in link ``k``'s frame (the frame
@@ -84,13 +85,15 @@ def link_poses(robot: Robot, q) -> LinkPoses:
     rotations, origins, points, axes = [], [], [], []
     for i, (jc, joint) in enumerate(zip(constants, robot.joints, strict=True)):
         qi = q[..., i, None]
-        if jc.prismatic:
-            r = np.broadcast_to(jc.r_const, batch + (3, 3))
-            slide = qi * jc.axis
-        else:
+        if jc.kind.turns:
             c, s = np.cos(qi)[..., None], np.sin(qi)[..., None]
             r = jc.r_const + c * jc.r_cos + s * jc.r_sin
+        else:
+            r = np.broadcast_to(jc.r_const, batch + (3, 3))
+        if not jc.slide:
             slide = 0.0
+        else:
+            slide = qi * jc.axis if jc.slide == 1 else (jc.slide * qi) * jc.axis
         w = w @ np.swapaxes(r, -1, -2)
         to_origin = jc.to_com - np.asarray(joint.link.com, dtype=float) + slide
         points.append(point)
@@ -147,9 +150,9 @@ def point_jacobian(robot: Robot, q, link: int, point=(0.0, 0.0, 0.0), angular: b
     jac = np.zeros(q.shape[:-1] + (6, n))
     for j in range(link):
         z = poses.axes[..., j, :]
-        if robot.joints[j].type == "prismatic":
-            jac[..., :3, j] = z
-        else:
-            jac[..., :3, j] = np.cross(z, x - poses.joint_points[..., j, :])
-            jac[..., 3:, j] = z
+        spin, slide = robot.joints[j].subspace  # the motion subspace: angular spin z, linear slide z
+        jac[..., :3, j] = slide * z
+        if spin:
+            jac[..., :3, j] += spin * np.cross(z, x - poses.joint_points[..., j, :])
+            jac[..., 3:, j] = spin * z
     return jac if angular else jac[..., :3, :]

@@ -5,10 +5,12 @@ the number type of a *reading* (:class:`FloatReading` for floats; the exact
 rational one is :class:`symne.verify.robot_chain._Reader`), and
 :func:`chain_constants` caches the float reading; :func:`link_terms` then
 builds the :class:`~symne.recursion.LinkTerms` at a configuration for any
-scalar type.  A revolute joint's rotation is affine in
-``cos q`` and ``sin q`` (Rodrigues' formula), so the caller supplies those two
-scalars per joint: NumPy cosines for a batch, ``sympy.cos(q)`` for symbols,
-dual numbers for time derivatives.
+scalar type.  How ``q`` enters is the joint kind's (:mod:`symne.joints`): a
+joint that turns has a rotation affine in ``cos q`` and ``sin q`` (Rodrigues'
+formula), so the caller supplies those two scalars per joint (NumPy cosines
+for a batch, ``sympy.cos(q)`` for symbols, dual numbers for time
+derivatives); a joint that slides moves ``to_next`` and ``to_com`` by
+``b q`` along its axis (``b`` = 1, or a helical joint's pitch).
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from .algebra import add, mul, vadd, vscale
+from .joints import JointKind
 from .model import DH, Robot
 from .recursion import LinkTerms
 from .transforms import rot_x, rot_z, skew
@@ -43,13 +46,17 @@ class JointConstants:
     """Constants of one joint and its link, in the link frame.
 
     The rotation from the parent frame into the link frame is
-    ``r_const + cos(q) r_cos + sin(q) r_sin`` (revolute) or ``r_const``
-    (prismatic); for a prismatic joint ``to_next`` and ``to_com`` grow by
-    ``q * axis``.  Entries are floats (NumPy arrays, from :func:`chain_constants`)
-    or exact rationals (tuples, from :func:`symne.verify.robot_chain.exact_constants`).
+    ``r_const + cos(q) r_cos + sin(q) r_sin`` if the joint's ``kind`` turns,
+    ``r_const`` if not; if it slides, ``to_next`` and ``to_com`` grow by
+    ``slide * q * axis``.  ``spin`` and ``slide`` are the kind's motion
+    subspace ``(a, b)`` in the reading's numbers.  Entries are floats (NumPy
+    arrays, from :func:`chain_constants`) or exact rationals (tuples, from
+    :func:`symne.verify.robot_chain.exact_constants`).
     """
 
-    prismatic: bool
+    kind: JointKind
+    spin: Any
+    slide: Any
     r_const: Any
     r_cos: Any
     r_sin: Any
@@ -172,7 +179,9 @@ def joint_constants(robot: Robot, reading=_FLOAT) -> tuple[JointConstants, ...]:
         post_t, pre_t = r.t(r_post), r.t(r_pre)
         k = r.skew(axis)
         # Parent -> link: (R_pre Rj(q) R_post)^T with Rj^T = I - s K + (1 - c) K^2.
-        if joint.type == "revolute":
+        kind = joint.kind
+        spin, slide = kind.subspace(None if joint.pitch is None else r.number(joint.pitch))
+        if kind.turns:
             k2 = r.mm(k, k)
             r_const = r.mm(r.mm(post_t, r.add(r.eye(), k2)), pre_t)
             r_cos = r.mm(r.mm(r.neg(post_t), k2), pre_t)
@@ -188,7 +197,9 @@ def joint_constants(robot: Robot, reading=_FLOAT) -> tuple[JointConstants, ...]:
         com = r.vector(joint.link.com)
         out.append(
             JointConstants(
-                prismatic=joint.type == "prismatic",
+                kind=kind,
+                spin=spin,
+                slide=slide,
                 r_const=r.finish(r_const),
                 r_cos=r.finish(r_cos),
                 r_sin=r.finish(r_sin),
@@ -222,31 +233,35 @@ def link_terms(
     Parameters
     ----------
     constants : from :func:`chain_constants` (floats) or :func:`joint_constants` (any reading)
-    q : joint positions (used by prismatic joints only)
-    cos, sin : ``cos(q_i)``, ``sin(q_i)`` of each joint (unused for prismatic)
+    q : joint positions (used by joints that slide only)
+    cos, sin : ``cos(q_i)``, ``sin(q_i)`` of each joint (used by joints that turn only)
     convert : callable
         Applied to every constant other than 0 and +-1, e.g. ``sympy.Float``
         or an exact algebra's ``const``; the default keeps Python floats.
     """
     terms = []
-    for fixed, qi, ci, si in zip(_converted(tuple(constants), convert), q, cos, sin, strict=False):
-        if fixed.prismatic:
-            rotation = fixed.rotation
-            slide = vscale(qi, fixed.axis)
-            to_next = vadd(fixed.to_next, slide)
-            to_com = vadd(fixed.to_com, slide)
-        else:
+    for fixed, jc, qi, ci, si in zip(
+        _converted(tuple(constants), convert), constants, q, cos, sin, strict=False
+    ):
+        if jc.kind.turns:
             const, c_part, s_part = fixed.rotation
             rotation = tuple(
                 tuple(add(add(k, mul(kc, ci)), mul(ks, si)) for k, kc, ks in zip(*rows, strict=False))
                 for rows in zip(const, c_part, s_part, strict=False)
             )
-            to_next, to_com = fixed.to_next, fixed.to_com
+        else:
+            rotation = fixed.rotation
+        to_next, to_com = fixed.to_next, fixed.to_com
+        if fixed.slide is not None:
+            slide = vscale(mul(fixed.slide, qi), fixed.axis)
+            to_next = vadd(to_next, slide)
+            to_com = vadd(to_com, slide)
         terms.append(
             LinkTerms(
                 rotation=rotation,
                 axis=fixed.axis,
-                prismatic=fixed.prismatic,
+                spin=fixed.spin,
+                slide=fixed.slide,
                 to_next=to_next,
                 next_to_com=fixed.next_to_com,
                 to_com=to_com,
@@ -262,8 +277,8 @@ def link_terms(
 def _converted(constants: tuple[JointConstants, ...], convert) -> list[LinkTerms]:
     """The configuration-independent parts of each link, converted once per scalar type.
 
-    ``rotation`` holds the matrix for a prismatic joint, and the three
-    matrices (constant, cos, sin parts) for a revolute one.
+    ``rotation`` holds the matrix for a joint that does not turn, and the
+    three matrices (constant, cos, sin parts) for one that does.
     """
 
     def vec(a):
@@ -274,13 +289,14 @@ def _converted(constants: tuple[JointConstants, ...], convert) -> list[LinkTerms
 
     out = []
     for jc in constants:
-        rotation = mat(jc.r_const) if jc.prismatic else (mat(jc.r_const), mat(jc.r_cos), mat(jc.r_sin))
+        rotation = (mat(jc.r_const), mat(jc.r_cos), mat(jc.r_sin)) if jc.kind.turns else mat(jc.r_const)
         to_next, next_to_com = vec(jc.to_next), vec(jc.next_to_com)
         out.append(
             LinkTerms(
                 rotation=rotation,
                 axis=vec(jc.axis),
-                prismatic=jc.prismatic,
+                spin=_const(jc.spin, convert),
+                slide=_const(jc.slide, convert),
                 to_next=to_next,
                 next_to_com=next_to_com,
                 # Summed in the target algebra: the float constants agree only to

@@ -1,4 +1,4 @@
-"""Robot model: a serial chain of revolute and prismatic joints with rigid links.
+"""Robot model: a serial chain of one-degree-of-freedom joints (see :mod:`symne.joints`) with rigid links.
 
 The model is plain, immutable data validated on construction. It knows nothing
 of the recursion, code generation or file formats; loaders build it, the
@@ -38,8 +38,11 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .errors import SymneError
+from .joints import KINDS, JointKind
 
-JOINT_TYPES = ("revolute", "prismatic")
+#: The joint kinds' names (``Joint.type``); the kinds themselves are in :mod:`symne.joints`.
+JOINT_TYPES = tuple(KINDS)
+_PITCHED = " or ".join(k.name for k in KINDS.values() if k.pitched)
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 
 # Tolerance of the inertia checks, relative to the tensor's own size (its
@@ -181,9 +184,12 @@ class Origin:
 class Joint:
     """A one-degree-of-freedom joint and the link it moves.
 
-    ``rotor_inertia`` is the motor rotor inertia on the motor side and
-    ``gear_ratio`` the reduction; their reflected inertia
-    ``gear_ratio**2 * rotor_inertia`` adds to the diagonal of M.
+    ``type`` names its kind (:data:`symne.joints.KINDS`: ``"revolute"``,
+    ``"prismatic"``, ``"helical"``).  ``rotor_inertia`` is the motor rotor
+    inertia on the motor side and ``gear_ratio`` the reduction; their
+    reflected inertia ``gear_ratio**2 * rotor_inertia`` adds to the diagonal
+    of M.  ``pitch`` (metres of travel per radian) is given for a helical
+    joint only, and ``None`` otherwise.
     """
 
     name: str
@@ -192,6 +198,17 @@ class Joint:
     link: Link
     rotor_inertia: float = 0.0
     gear_ratio: float = 1.0
+    pitch: float | None = None
+
+    @property
+    def kind(self) -> JointKind:
+        """The joint's kind (:mod:`symne.joints`): its motion subspace and everything that follows."""
+        return KINDS[self.type]
+
+    @property
+    def subspace(self) -> tuple[float, float]:
+        """``(a, b)``: angular and linear velocity along the axis per unit ``qd`` (:mod:`symne.joints`)."""
+        return self.kind.subspace(self.pitch)
 
     @property
     def reflected_inertia(self) -> float:
@@ -243,7 +260,7 @@ class Robot:
     @property
     def joint_types(self) -> str:
         """The chain as letters, e.g. ``"RRPR"``."""
-        return "".join("R" if j.type == "revolute" else "P" for j in self.joints)
+        return "".join(j.kind.letter for j in self.joints)
 
     @property
     def total_mass(self) -> float:
@@ -260,6 +277,8 @@ class Robot:
                 del d["placement"]["rotation"]
             if d["link"]["inertia_rotation"] is None:
                 del d["link"]["inertia_rotation"]
+            if d["pitch"] is None:  # kinds without a pitch keep the fingerprint they always had
+                del d["pitch"]
             joints.append(d)
         return _floats({"name": self.name, "gravity": list(self.gravity), "joints": joints})
 
@@ -305,6 +324,16 @@ def _validate_joint(joint: Joint, ctx: str, label: str) -> None:
     if joint.type not in JOINT_TYPES:
         raise RobotModelError(
             _where(ctx, label, f"type: expected one of {', '.join(JOINT_TYPES)}, got {joint.type!r}")
+        )
+    if joint.kind.pitched:
+        if joint.pitch is None:
+            raise RobotModelError(
+                _where(ctx, label, f"pitch: missing (required for a {joint.type} joint: metres per radian)")
+            )
+        _finite_number(joint.pitch, _where(ctx, label, "pitch"))
+    elif joint.pitch is not None:
+        raise RobotModelError(
+            _where(ctx, label, f"pitch: only a {_PITCHED} joint has one (this joint is {joint.type})")
         )
     p = joint.placement
     if isinstance(p, DH):

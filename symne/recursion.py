@@ -36,8 +36,13 @@ class LinkTerms:
         (``None``: the frames coincide).
     axis : vector
         Unit vector of the joint axis ``z_{i-1}``.
-    prismatic : bool
-        True for a prismatic joint.
+    spin, slide : scalar or None
+        The joint's motion subspace (:mod:`symne.joints`): link ``i`` moves
+        relative to link ``i - 1`` with angular velocity ``spin qd_i z`` and
+        linear velocity ``slide qd_i z``.  ``None`` is an exact zero and the
+        int 1 folds, so a revolute joint (``1, None``) and a prismatic one
+        (``None, 1``) cost only their own terms; a helical joint is
+        ``(1, pitch)``.
     to_next : vector
         ``r_{i-1,i}``: from joint point ``P_i`` to joint point ``P_{i+1}``.
     next_to_com : vector
@@ -53,7 +58,8 @@ class LinkTerms:
 
     rotation: Any
     axis: Vector
-    prismatic: bool
+    spin: Scalar
+    slide: Scalar
     to_next: Vector
     next_to_com: Vector
     to_com: Vector
@@ -102,6 +108,11 @@ def _pairs(v: Variant, constant):
                 made[x] = constant(x)
         out.append((made[1 - b], made[b]))
     return out
+
+
+def _project(weight, v, z):
+    """``weight * v.z``, or an exact zero when the weight is (without forming ``v.z``)."""
+    return None if weight is None else mul(weight, dot(v, z))
 
 
 def _at(values, i):
@@ -161,18 +172,24 @@ def ne_star_sweep(
         # link; bit i1 picks which velocity turns it (AAR' for revolute joints).
         turning_axis = _mixed_axis(v.aar, pair[0], qd_i, w_a_prev, qd_a_i, w_prev, z)
 
-        if link.prismatic:
+        spin, slide = link.spin, link.slide
+        if spin is None:
             w, w_a = w_prev, w_a_prev
+        else:
+            w = vadd(w_prev, vscale(mul(spin, qd_i), z))
+            w_a = vadd(w_a_prev, vscale(mul(spin, qd_a_i), z))
+            dw = vadd(dw, vscale(mul(spin, qdd_i), z), vscale(spin, turning_axis))
+        linear = None
+        if slide is not None:
             # Sliding along a turning axis: 2 qd_i (w x z) splits into the
             # turning-axis term above and w x (qd_i z) from the sliding
-            # velocity, whose factors follow bit i2 as in LAR'.
-            sliding = _mixed_axis(v.origin, pair[1], qd_a_i, w, qd_i, w_a, z)
-            linear = vadd(vscale(qdd_i, z), turning_axis, sliding)
-        else:
-            w = vadd(w_prev, vscale(qd_i, z))
-            w_a = vadd(w_a_prev, vscale(qd_a_i, z))
-            dw = vadd(dw, vscale(qdd_i, z), turning_axis)
-            linear = None
+            # velocity, whose factors follow bit i2 as in LAR'.  Both are
+            # taken with the parent's w (the joint's own spin is along z, so
+            # w x z is the same), and all of it scales by ``slide``: a
+            # helical joint acts as a revolute joint followed by a coaxial
+            # prismatic one moving ``slide qd_i``.
+            sliding = _mixed_axis(v.origin, pair[1], qd_a_i, w_prev, qd_i, w_a_prev, z)
+            linear = vscale(slide, vadd(vscale(qdd_i, z), turning_axis, sliding))
         w_dot_w_a = dot(w, w_a) if pair[1] or pair[2] else None
 
         # LAR': acceleration of the next joint point P_{i+1}.
@@ -209,6 +226,9 @@ def ne_star_sweep(
             matvec(link.inertia, alpha[i]),
             gyro,
         )
-        force = f if link.prismatic else tau
-        u[i] = add(dot(force, link.axis), mul(link.rotor, _at(qdd, i)))
+        # The force projection onto the motion subspace: u = spin tau.z + slide f.z.
+        u[i] = add(
+            add(_project(link.spin, tau, link.axis), _project(link.slide, f, link.axis)),
+            mul(link.rotor, _at(qdd, i)),
+        )
     return u

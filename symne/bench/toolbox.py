@@ -31,7 +31,8 @@ def to_toolbox(robot: Robot):
     ------
     ToolboxUnavailableError
         If ``roboticstoolbox`` is missing or a joint is not a DH row, or the
-        chain mixes standard and modified DH.
+        chain mixes standard and modified DH, or has a joint kind the toolbox
+        lacks (helical).
     """
     try:
         import roboticstoolbox as rtb
@@ -46,6 +47,9 @@ def to_toolbox(robot: Robot):
         raise ToolboxUnavailableError(
             "the Robotics Toolbox comparison needs one DH convention for all joints"
         )
+    unexpressed = sorted({j.type for j in robot.joints if not j.kind.toolbox})
+    if unexpressed:
+        raise ToolboxUnavailableError(f"the Robotics Toolbox has no {' or '.join(unexpressed)} joint")
     links = []
     for joint in robot.joints:
         p, link = joint.placement, joint.link

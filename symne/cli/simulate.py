@@ -9,6 +9,7 @@ from pathlib import Path
 import click
 
 from ..errors import pip_install
+from ..joints import KINDS, kind_of_letter
 from ._common import ROBOT_OPTION_NAMES, UserError, load_cli_robot, robot_options
 
 BACKENDS = ("auto", "library", "c", "numpy")
@@ -245,21 +246,21 @@ def _joints(joints) -> str:
     return ", ".join(str(j) for j in joints) if joints else "none"
 
 
-#: Units of a revolute (R) and a prismatic (P) joint: its tracking error (shown in milli-units) and its
-#: torque or force.
-_ERROR_UNIT = {"R": "mrad", "P": "mm"}
-_FORCE_UNIT = {"R": "N m", "P": "N"}
-_KIND = {"R": "revolute", "P": "prismatic"}
+#: Per joint letter (symne.joints): its tracking error's unit (shown in milli-units), its force's unit
+#: (torque or force) and its kind's name.
+_ERROR_UNIT = {k.letter: f"m{k.unit}" for k in KINDS.values()}
+_FORCE_UNIT = {k.letter: k.effort_unit for k in KINDS.values()}
+_KIND = {k.letter: k.name for k in KINDS.values()}
 
 
 def _by_kind(values, types: str, text) -> str:
-    """``values`` (one per joint) as text, revolute and prismatic joints apart, each with its unit.
+    """``values`` (one per joint) as text, one kind of joint apart from another, each with its unit.
 
     ``text(values, kind)`` formats the values of one kind.  One kind: ``"1.2 N m"``; both:
     ``"1.2 N m (revolute), 3 N (prismatic)"``.
     """
     parts = []
-    for kind in "RP":
+    for kind in _KIND:
         mine = [v for v, t in zip(values, types, strict=True) if t == kind]
         if mine:
             parts.append((kind, text(mine, kind)))
@@ -269,12 +270,12 @@ def _by_kind(values, types: str, text) -> str:
 
 
 def _tracking_lines(s: dict, types: str, faulty: bool) -> list[str]:
-    """Peak tracking error, before the fault and at the end: mrad for revolute joints, mm for prismatic."""
+    """Peak tracking error, before the fault and at the end: mrad for joints that turn, mm for the others."""
     peak = s["peak_tracking_error_per_joint"]
     before = s["peak_tracking_error_before_fault_per_joint"] if faulty else None
     final = s["final_tracking_error_per_joint"]
     lines = []
-    for kind in "RP":
+    for kind in _KIND:
         index = [i for i, t in enumerate(types) if t == kind]
         if not index:
             continue
@@ -307,7 +308,7 @@ def _report(s: dict) -> str:
         )
     else:
         if fault["scale"] == 0 and fault["bias"] == 0:
-            what = "loses its torque" if types[fault["joint"] - 1] == "R" else "loses its force"
+            what = f"loses its {kind_of_letter(types[fault['joint'] - 1]).effort}"
         else:
             unit = _FORCE_UNIT[types[fault["joint"] - 1]]
             what = f"delivers {fault['scale']:g} x command + {fault['bias']:g} {unit}"

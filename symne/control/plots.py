@@ -38,8 +38,8 @@ def plot_scenario(result, path: str, dpi: int = 120) -> str:
     fig, (ax_e, ax_r) = plt.subplots(2, 1, figsize=(10, 7), sharex=True, constrained_layout=True)
 
     # x 1000: rad -> mrad, m -> mm.
-    types = {j.type for j in robot.joints}
-    unit = "mrad" if types == {"revolute"} else "mm" if types == {"prismatic"} else "mrad or mm"
+    units = sorted({f"m{j.kind.unit}" for j in robot.joints}, reverse=True)  # mrad before mm
+    unit = " or ".join(units)
     for i in range(n):
         ax_e.plot(t, 1e3 * log.error[:, i], color=colors[i], lw=1.2, label=f"joint {i + 1}")
     ax_e.set_ylabel(f"tracking error e = q_d - q [{unit}]")

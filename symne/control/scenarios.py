@@ -46,14 +46,14 @@ def default_gains(robot: Robot, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def default_trajectory(robot: Robot, duration: float, kind: str = "sine", q_start=None):
-    """A motion of every joint: 0.4 rad (revolute) or 0.05 m (prismatic) each way.
+    """A motion of every joint: 0.4 rad (a joint that turns) or 0.05 m (one that only slides) each way.
 
     ``"sine"``: starts at rest at ``q_start`` and swings at 0.2 Hz + 0.03 Hz per
     joint (so the joints do not move in lockstep); ``"quintic"``: rest to rest
     from ``q_start`` to ``q_start + 2 amplitude`` over the whole duration.
     """
     n = robot.dof
-    amplitude = np.array([0.4 if j.type == "revolute" else 0.05 for j in robot.joints])
+    amplitude = np.array([0.4 if j.kind.turns else 0.05 for j in robot.joints])
     q_start = np.zeros(n) if q_start is None else joint_vector(q_start, n, "q_start")
     if kind == "sine":
         return Sinusoid.from_rest(q_start, amplitude, 0.2 + 0.03 * np.arange(n))

@@ -11,8 +11,9 @@ the identity and ``post`` is ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``).  Pinocchio
 wants a fixed placement *before* each joint and a joint along one of its
 supported axes.  So every Pinocchio joint frame is the symne joint frame
 turned by a constant ``R_a`` that maps ``z`` onto the joint axis, the joint is
-a plain ``RZ`` / ``PZ`` joint (rotation about ``a`` equals
-``R_a Rz(q) R_a^T``), and the constant ``X_i = R_a^T * post_i`` from the
+the kind's Pinocchio model along ``z`` (``RZ``, ``PZ``, or a helical joint
+about ``z`` with the same pitch, :meth:`symne.joints.JointKind.pinocchio_model`;
+rotation about ``a`` equals ``R_a Rz(q) R_a^T``), and the constant ``X_i = R_a^T * post_i`` from the
 Pinocchio joint frame to the symne link frame is folded into the next joint's
 placement and into link ``i``'s inertia.  A frame named after each symne link
 is added at ``X_i``, so link poses can be compared too.
@@ -69,7 +70,7 @@ def to_pinocchio(robot: Robot):
     Returns
     -------
     pinocchio.Model
-        One ``RZ`` or ``PZ`` joint per symne joint, in order (``nq == nv ==
+        One ``RZ``, ``PZ`` or helical joint per symne joint, in order (``nq == nv ==
         robot.dof``, configuration vectors are symne's), link inertias at
         their centres of mass in rotated inertial frames, the reflected rotor
         inertias ``gear_ratio**2 * rotor_inertia`` in ``model.armature``, and
@@ -89,7 +90,7 @@ def to_pinocchio(robot: Robot):
         r_a = _z_onto(axis)
         # Placement = X_{i-1} * pre * R_a.
         placement = pin.SE3(offset_r @ r_pre @ r_a, offset_r @ p_pre + offset_p)
-        joint_model = pin.JointModelRZ() if joint.type == "revolute" else pin.JointModelPZ()
+        joint_model = joint.kind.pinocchio_model(pin, joint.pitch)
         joint_id = model.addJoint(parent, joint_model, placement, joint.name)
         # X_i = R_a^T * post: Pinocchio joint frame -> symne link frame.
         offset_r, offset_p = r_a.T @ r_post, r_a.T @ p_post
@@ -196,7 +197,7 @@ def dynamics_errors(robot: Robot, model, samples: int = 5, seed: int = 0) -> dic
     for _ in range(samples):
         q = rng.uniform(-np.pi, np.pi, robot.dof)
         for k, j in enumerate(robot.joints):
-            if j.type == "prismatic":
+            if not j.kind.turns:
                 q[k] = rng.uniform(-0.2, 0.2)
         qd, qdd = rng.uniform(-2, 2, (2, robot.dof))
         qp = pinocchio_configuration(model, q)

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..joints import KINDS
 from ..model import Inertia, Robot, RobotModelError
 from .tree import Inertial, Tree, TreeJoint, serial_chain
 
@@ -52,13 +53,6 @@ def _quat_matrix(q) -> np.ndarray:
     )
 
 
-def _axis_rotation(axis, angle: float) -> np.ndarray:
-    from ..transforms import skew
-
-    k = skew(np.asarray(axis, dtype=float) / np.linalg.norm(axis))
-    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
-
-
 def _compile(path: Path, source: str):
     try:
         import mujoco
@@ -74,12 +68,13 @@ def _compile(path: Path, source: str):
 def _tree(path: Path) -> Tree:
     source = str(path)
     mujoco, m = _compile(path, source)
+    # MuJoCo's joint types: those of symne's kinds (a kind names its MJCF type; helical has
+    # none), and two symne does not model.
     kinds = {
-        int(mujoco.mjtJoint.mjJNT_HINGE): "revolute",
-        int(mujoco.mjtJoint.mjJNT_SLIDE): "prismatic",
-        int(mujoco.mjtJoint.mjJNT_BALL): "ball",
-        int(mujoco.mjtJoint.mjJNT_FREE): "free",
+        int(getattr(mujoco.mjtJoint, f"mjJNT_{k.mjcf.upper()}")): k.name for k in KINDS.values() if k.mjcf
     }
+    kinds[int(mujoco.mjtJoint.mjJNT_BALL)] = "ball"
+    kinds[int(mujoco.mjtJoint.mjJNT_FREE)] = "free"
 
     def name(kind, i, fallback):
         return mujoco.mj_id2name(m, kind, i) or fallback
@@ -117,13 +112,12 @@ def _tree(path: Path) -> Tree:
                 links[child] = Inertial(0.0, (0.0, 0.0, 0.0), Inertia(0.0, 0.0, 0.0), np.eye(3))
             axis = tuple(float(x) for x in m.jnt_axis[j])
             anchor = np.array(m.jnt_pos[j], dtype=float)
-            ref = float(m.qpos0[m.jnt_qposadr[j]]) if kind in ("revolute", "prismatic") else 0.0
+            ref = float(m.qpos0[m.jnt_qposadr[j]]) if kind in KINDS else 0.0
             # Joint frame at the anchor, turned (shifted) back by the reference so that q is MuJoCo's qpos.
             offset, turn = anchor - anchor_before, np.eye(3)
-            if kind == "revolute" and ref:
-                turn = _axis_rotation(axis, -ref)
-            elif kind == "prismatic" and ref:
-                offset = offset - ref * np.asarray(axis) / np.linalg.norm(axis)
+            if ref:
+                turn, back = KINDS[kind].motion(axis, -ref)
+                offset = offset + back
             joints[jname] = TreeJoint(
                 name=jname,
                 type=kind,

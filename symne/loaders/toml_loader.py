@@ -23,13 +23,14 @@ import tomllib
 from pathlib import Path
 from typing import Any, NoReturn
 
+from ..joints import KINDS
 from ..model import DEFAULT_GRAVITY, DH, Inertia, Joint, Link, Origin, Robot, RobotModelError
 
 __all__ = ["load_toml", "loads_robot", "dump_robot"]
 
 TOP_KEYS = ("robot", "joint")
 ROBOT_KEYS = ("name", "description", "gravity")
-JOINT_KEYS = ("name", "type", "dh", "mdh", "origin", "axis", "rotor_inertia", "gear_ratio", "link")
+JOINT_KEYS = ("name", "type", "pitch", "dh", "mdh", "origin", "axis", "rotor_inertia", "gear_ratio", "link")
 PLACEMENT_KEYS = ("dh", "mdh", "origin")
 DH_KEYS = ("alpha", "a", "d", "theta")
 ORIGIN_KEYS = ("xyz", "rpy", "rotation")
@@ -181,7 +182,7 @@ def _joint(entry: Any, source: str, index: int) -> Joint:
     if not isinstance(name, str) or not name:
         where.fail("name", f"expected a non-empty string, got {name!r}")
     if "type" not in entry:
-        where.fail("type", "missing (required: revolute or prismatic)")
+        where.fail("type", f"missing (required: {' or '.join(KINDS)})")
     placement = _placement(entry, where)
     if "link" not in entry:
         where.fail("link", "missing (required: a [joint.link] table)")
@@ -192,6 +193,8 @@ def _joint(entry: Any, source: str, index: int) -> Joint:
         link=_link(entry["link"], where, index),
         rotor_inertia=_number(entry.get("rotor_inertia", 0.0), where, "rotor_inertia"),
         gear_ratio=_number(entry.get("gear_ratio", 1.0), where, "gear_ratio"),
+        # Required for a helical joint, refused for the others: the model says which (and names the field).
+        pitch=_number(entry["pitch"], where, "pitch") if "pitch" in entry else None,
     )
 
 
@@ -296,6 +299,8 @@ def dump_robot(robot: Robot) -> str:
     lines.append(f"gravity = {_toml_vector(robot.gravity)}")
     for joint in robot.joints:
         lines += ["", "[[joint]]", f"name = {_toml_string(joint.name)}", f"type = {_toml_string(joint.type)}"]
+        if joint.pitch is not None:
+            lines.append(f"pitch = {_toml_float(joint.pitch)}")
         p = joint.placement
         if isinstance(p, DH):
             fields = ", ".join(f"{k} = {_toml_float(getattr(p, k))}" for k in DH_KEYS)

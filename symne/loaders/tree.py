@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..joints import KINDS
 from ..model import (
     DEFAULT_GRAVITY,
     Inertia,
@@ -41,12 +42,13 @@ from ..model import (
     as_rotation,
     validate_link,
 )
-from ..transforms import matrix_rpy, rpy_matrix, skew
+from ..transforms import matrix_rpy, rpy_matrix
 from .rigid_bodies import Body, lump
 
 __all__ = ["Inertial", "TreeJoint", "Tree", "serial_chain", "MOVING"]
 
-MOVING = ("revolute", "prismatic")
+#: Joint types a tree can hold that move (symne's kinds; the readers map their formats' types to them).
+MOVING = tuple(KINDS)
 
 
 @dataclass
@@ -67,8 +69,9 @@ class Inertial:
 class TreeJoint:
     """A joint of the tree: parent link frame to joint frame, then a motion along ``axis``.
 
-    ``type`` is ``"revolute"``, ``"prismatic"``, ``"fixed"`` or a kind symne
-    does not model (the message for it is in :attr:`Tree.unsupported`).
+    ``type`` is a symne joint kind's name (:data:`symne.joints.KINDS`),
+    ``"fixed"`` or a kind symne does not model (the message for it is in
+    :attr:`Tree.unsupported`).
     ``rpy`` is the rotation as the file wrote it, when it did.
     """
 
@@ -117,15 +120,7 @@ def _motion(joint: TreeJoint, value: float):
     """The joint's own motion at position ``value``: (rotation, translation) in the joint frame."""
     if joint.type not in MOVING:  # fixed, or a floating/planar joint at its neutral position
         return np.eye(3), np.zeros(3)
-    axis = np.asarray(joint.axis, dtype=float)
-    norm = np.linalg.norm(axis)
-    if norm == 0:  # no direction to move in (the model refuses it on the chain)
-        return np.eye(3), np.zeros(3)
-    axis = axis / norm
-    if joint.type == "prismatic":
-        return np.eye(3), value * axis
-    k = skew(axis)
-    return np.eye(3) + math.sin(value) * k + (1.0 - math.cos(value)) * (k @ k), np.zeros(3)
+    return KINDS[joint.type].motion(joint.axis, value)
 
 
 def _placement(joint: TreeJoint, value: float):
@@ -182,7 +177,7 @@ def _check_lock(tree: Tree, lock) -> dict[str, float]:
         joint = tree.joints[name]
         if joint.type not in MOVING:
             raise tree.fail(
-                "lock", f"joint {name!r} is {joint.type}: only revolute and prismatic joints lock"
+                "lock", f"joint {name!r} is {joint.type}: only moving joints ({', '.join(MOVING)}) lock"
             )
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise tree.fail("lock", f"joint {name!r}: expected a finite position, got {value!r}")

@@ -22,19 +22,21 @@ import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+from ..joints import KINDS
 from ..model import DEFAULT_GRAVITY, Inertia, Robot, RobotModelError
 from ..transforms import rpy_matrix
 from .tree import Inertial, Tree, TreeJoint, serial_chain
 
 __all__ = ["load_urdf"]
 
-MOVING = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
+#: URDF's moving joint types and the symne kinds they become (a kind names its URDF types; helical has none).
+MOVING = {urdf: kind.name for kind in KINDS.values() for urdf in kind.urdf}
 # The message for each kind symne does not model, when it is on the chain.
 UNSUPPORTED = {
     "floating": "a floating joint (symne models fixed-base chains; pass base=<link> to start below it)",
-    "planar": "a planar joint (symne models one-degree-of-freedom revolute and prismatic joints)",
+    "planar": "a planar joint (symne models one-degree-of-freedom joints)",
 }
-URDF_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
+URDF_TYPES = (*MOVING, "fixed", "floating", "planar")
 
 
 class _Reader:

@@ -18,7 +18,9 @@ File format ``symne-certificate/1`` (JSON)
 ``robot_toml``      the robot, in the TOML robot format
 ``fingerprint``     ``Robot.fingerprint()`` of that robot
 ``state``           ``q`` (floats, as the numeric API takes them), ``cos_q``,
-                    ``sin_q`` (exact, ``null`` for prismatic joints), ``qd`` (exact)
+                    ``sin_q`` (exact, ``null`` for joints that do not turn), ``qd`` (exact);
+                    a joint that turns and slides (helical) sits at ``q = 0``, the
+                    only angle whose ``q``, ``cos q`` and ``sin q`` are all rational
 ``entry``           ``[i, j]``, 1-based
 ``value``           the exact entry, e.g. ``"-1217/2500"``
 ``float_value``     the same in floating point
@@ -37,6 +39,7 @@ import numpy as np
 
 from ..errors import SymneError
 from ..files import write_text_atomic
+from ..joints import kind_of_letter
 from ..model import DH, Inertia, Joint, Link, Origin, Robot
 from ..recursion import ne_star_sweep
 from ..variants import Variant
@@ -85,17 +88,17 @@ def random_rational_robot(joints: str, rng, planar: bool = False, name: str = "c
     and sine (``2 atan t``) and two-decimal ``a``, ``d``: consecutive axes
     skew, and the last link's reference point off its joint axis, as in a
     general chain.  Planar: origin placements with revolute axes along ``z``
-    and prismatic axes ``(3, 4, 0) / 5`` turned in the plane.  Every link has
-    a two-decimal centre of mass and a diagonal inertia ``(y + z, x + z,
-    x + y)`` for positive ``x, y, z`` (physical: the triangle inequality holds).
+    and the axes of the other joints ``(3, 4, 0) / 5`` turned in the plane.
+    A helical joint's pitch has two decimals.  Every link has a two-decimal
+    centre of mass and a diagonal inertia ``(y + z, x + z, x + y)`` for
+    positive ``x, y, z`` (physical: the triangle inequality holds).
     """
     out = []
     for k, letter in enumerate(joints):
+        kind = kind_of_letter(letter)
         if planar:
             axis = (
-                (0.0, 0.0, 1.0)
-                if letter == "R"
-                else tuple(float(x) for x in rng.permutation([3, 4])) + (0.0,)
+                (0.0, 0.0, 1.0) if kind.turns else tuple(float(x) for x in rng.permutation([3, 4])) + (0.0,)
             )
             xyz = tuple(_decimal(rng, -0.3, 0.3) for _ in range(3))
             placement = Origin(xyz=xyz, rpy=(0.0, 0.0, 0.0), axis=axis)
@@ -104,15 +107,16 @@ def random_rational_robot(joints: str, rng, planar: bool = False, name: str = "c
                 alpha=_rational_angle(rng),
                 a=_decimal(rng, 0.05, 0.3) * float(rng.choice([-1, 1])),
                 d=_decimal(rng, -0.3, 0.3),
-                theta=_rational_angle(rng) if letter == "P" else 0.0,
+                theta=0.0 if kind.turns else _rational_angle(rng),
             )
         m = _decimal(rng, 0.5, 3.0, 1)
         x, y, z = (_decimal(rng, 0.002, 0.05, 3) for _ in range(3))
         out.append(
             Joint(
                 name=f"j{k + 1}",
-                type="revolute" if letter == "R" else "prismatic",
+                type=kind.name,
                 placement=placement,
+                pitch=_decimal(rng, -0.1, 0.1) if kind.pitched else None,
                 link=Link(
                     name=f"link{k + 1}",
                     mass=m,
@@ -125,12 +129,18 @@ def random_rational_robot(joints: str, rng, planar: bool = False, name: str = "c
 
 
 def random_state(robot: ExactRobot, rng) -> dict:
-    """A state with exact rational ``cos q``, ``sin q`` (``q = 2 atan t``) and small integer velocities."""
+    """A state with exact rational ``cos q``, ``sin q`` (``q = 2 atan t``) and small integer velocities.
+
+    A joint that turns and slides sits at ``q = 0`` (see the module notes).
+    """
     q, cos_q, sin_q, qd = [], [], [], []
     for jc in robot.joints:
-        if jc.prismatic:
+        if not jc.kind.turns:
             q.append(_decimal(rng, -0.2, 0.2))
             cos_q.append(None), sin_q.append(None)
+        elif jc.kind.slides:
+            q.append(0.0)
+            cos_q.append("1"), sin_q.append("0")
         else:
             t = _TANGENTS[int(rng.integers(len(_TANGENTS)))] * int(rng.choice([-1, 1]))
             q.append(2 * math.atan(float(t)))  # cos q = (1 - t^2) / (1 + t^2), sin q = 2t / (1 + t^2)
@@ -144,9 +154,9 @@ def _assignment(robot: ExactRobot, state: dict) -> dict:
     values = {}
     for k, jc in enumerate(robot.joints):
         i = k + 1
-        if jc.prismatic:
+        if jc.kind.slides:
             values[f"q{i}"] = Fraction(repr(float(state["q"][k])))
-        else:
+        if jc.kind.turns:
             values[f"c{i}"], values[f"s{i}"] = Fraction(state["cos_q"][k]), Fraction(state["sin_q"][k])
         values[f"qd{i}"] = Fraction(state["qd"][k])
         values[f"qdd{i}"] = Fraction(0)
@@ -365,8 +375,13 @@ def _check_state(exact: ExactRobot, state, where):
             raise CertificateError(f"{where}: state.{key}: expected a list of {n} entries")
     reader = _Reader()
     for k, jc in enumerate(exact.joints):
-        if jc.prismatic:
+        if not jc.kind.turns:
             continue
+        if jc.kind.slides and state["q"][k] != 0:
+            raise CertificateError(
+                f"{where}: state.q[{k}]: a {jc.kind.name} joint's position must be 0 "
+                "(only there are q, cos q and sin q all rational)"
+            )
         try:
             stated = (Fraction(state["cos_q"][k]), Fraction(state["sin_q"][k]))
         except (TypeError, ValueError):

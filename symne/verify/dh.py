@@ -2,14 +2,16 @@
 
 Each link works in its own DH frame (the paper's moving frames).  Link ``i``
 has symbols for ``cos alpha_i`` and ``sin alpha_i``, ``a_i``, and either
-``cos q_i``, ``sin q_i`` and ``d_i`` (revolute; a ``theta`` offset is absorbed
-in ``q_i``) or ``cos theta_i``, ``sin theta_i`` and the joint offset ``d_i``
-(prismatic), plus its centre of mass in its frame, inertia tensor and mass.
-Every ``(cos, sin)`` pair satisfies ``cos^2 + sin^2 = 1``, so results are
-compared modulo those relations.  Time derivatives follow from
-``d/dt cos q_i = -sin q_i qd_i``, ``d/dt sin q_i = cos q_i qd_i`` (and
-``d/dt d_i = qd_i`` for a prismatic joint), by building the same link terms
-from dual numbers.
+``cos q_i``, ``sin q_i`` (a joint that turns, :mod:`symne.joints`; a
+``theta`` offset is absorbed in ``q_i``) or ``cos theta_i``, ``sin theta_i``
+(one that does not), and ``d_i`` (for a joint that slides, ``d_i`` is the
+offset at this instant), a helical joint's pitch ``h_i``, plus its centre of
+mass in its frame, inertia tensor and mass.  Every ``(cos, sin)`` pair
+satisfies ``cos^2 + sin^2 = 1``, so results are compared modulo those
+relations.  Time derivatives follow from ``d/dt cos q_i = -sin q_i qd_i``,
+``d/dt sin q_i = cos q_i qd_i`` and ``d/dt d_i = b qd_i`` (``b`` the kind's
+linear part: 1, or the pitch), by building the same link terms from dual
+numbers.
 
 :func:`dh_link_terms` mirrors :mod:`symne.link_terms` for one standard DH row
 (tests hold the two equal on floats).  Polynomials grow much faster here than
@@ -23,19 +25,19 @@ from dataclasses import dataclass
 
 from ..algebra import mul, neg, vadd
 from ..dual import lift_joint
+from ..joints import kind_of_letter
 from ..recursion import LinkTerms
 from .algebras import Var
 from .problem import INERTIA_FIELDS, ZERO_MATRIX, Problem, check_joints, check_part, symmetric
 
 
-def dh_link_terms(
-    cos_alpha, sin_alpha, a, d, cos_theta, sin_theta, prismatic, com, mass, inertia
-) -> LinkTerms:
+def dh_link_terms(cos_alpha, sin_alpha, a, d, cos_theta, sin_theta, weights, com, mass, inertia) -> LinkTerms:
     """The recursion's terms of one standard DH link, in any scalar type.
 
     The link frame is the parent frame moved by ``Rz(theta) Tz(d) Tx(a)
     Rx(alpha)``; the recursion wants the inverse rotation, the joint axis
-    ``z_{i-1}`` and ``r_{i-1,i}`` in the link frame.
+    ``z_{i-1}`` and ``r_{i-1,i}`` in the link frame.  ``weights`` is the
+    joint kind's ``(spin, slide)`` (:meth:`symne.joints.JointKind.weights`).
     """
     ca, sa, c, s = cos_alpha, sin_alpha, cos_theta, sin_theta
     rotation = (
@@ -47,7 +49,8 @@ def dh_link_terms(
     return LinkTerms(
         rotation=rotation,
         axis=(None, sa, ca),
-        prismatic=prismatic,
+        spin=weights[0],
+        slide=weights[1],
         to_next=to_next,
         next_to_com=com,
         to_com=vadd(to_next, com),
@@ -87,10 +90,13 @@ class DHChain:
                 Var(f"a{i}"),
                 Var(f"d{i}"),
             ]
-            if joint == "R":
+            kind = kind_of_letter(joint)
+            if kind.turns:
                 out += [Var(f"s{i}", "sin", f"q{i}"), Var(f"c{i}", "cos", f"q{i}")]
             else:
                 out += [Var(f"st{i}", "sin", f"theta{i}"), Var(f"ct{i}", "cos", f"theta{i}")]
+            if kind.pitched:
+                out.append(Var(f"h{i}"))
             if self._carries_inertia(k):
                 out += [Var(f"g{i}{c}") for c in "xyz"]
                 if self.part in ("all", "inertia"):
@@ -106,7 +112,8 @@ class DHChain:
         rows = []
         for k, joint in enumerate(self.joints):
             i = k + 1
-            if joint == "R":
+            kind = kind_of_letter(joint)
+            if kind.turns:
                 angle = (values[f"c{i}"], values[f"s{i}"])
             else:
                 angle = (values[f"ct{i}"], values[f"st{i}"])
@@ -123,6 +130,7 @@ class DHChain:
                     values[f"a{i}"],
                     values[f"d{i}"],
                     angle,
+                    kind.weights(values.get(f"h{i}")),
                     com,
                     mass,
                     inertia,
@@ -130,21 +138,20 @@ class DHChain:
             )
         joints = self.joints
         links = [
-            dh_link_terms(ca, sa, a, d, c, s, joint == "P", com, mass, inertia)
-            for joint, (ca, sa, a, d, (c, s), com, mass, inertia) in zip(joints, rows, strict=True)
+            dh_link_terms(ca, sa, a, d, c, s, weights, com, mass, inertia)
+            for (ca, sa, a, d, (c, s), weights, com, mass, inertia) in rows
         ]
 
         def dual_terms(velocity):
             z = alg.zero
             out = []
-            for joint, v, (ca, sa, a, d, (c, s), com, mass, inertia) in zip(
-                joints, velocity, rows, strict=True
-            ):
-                if joint == "R":  # the joint angle turns
+            for v, (ca, sa, a, d, (c, s), weights, com, mass, inertia) in zip(velocity, rows, strict=True):
+                spin, slide = weights
+                if spin is not None:  # the joint angle turns
                     _, c, s = lift_joint(None, c, s, v, z)
-                else:  # the joint offset slides: d' = v
-                    d, _, _ = lift_joint(d, None, None, v, z)
-                out.append(dh_link_terms(ca, sa, a, d, c, s, joint == "P", com, mass, inertia))
+                if slide is not None:  # the joint offset slides: d' = slide v
+                    d, _, _ = lift_joint(d, None, None, mul(slide, v), z)
+                out.append(dh_link_terms(ca, sa, a, d, c, s, weights, com, mass, inertia))
             return out
 
         n = len(joints)

@@ -28,6 +28,7 @@ import time
 import numpy as np
 
 from ..errors import ArgumentError
+from ..joints import kind_of_letter
 from ..model import Robot
 from ..variants import CHRISTOFFEL, Variant
 from .algebras import PolyAlgebra
@@ -170,8 +171,9 @@ def verify_variants(
     exact_info = None
     if engine == "exact":
         exact_info = _schwartz_zippel(chain, variants, trials, seed, results)
-    # Degenerate: every angular velocity parallel (planar, or fewer than two revolute joints).
-    planar_chain = planar or chain.joints.count("R") < 2 or (robot is not None and _is_planar(robot))
+    # Degenerate: every angular velocity parallel (planar, or fewer than two joints that turn).
+    turning = sum(kind_of_letter(letter).turns for letter in chain.joints)
+    planar_chain = planar or turning < 2 or (robot is not None and _is_planar(robot))
     return VerifyReport(
         dof=n,
         joints=chain.joints,
@@ -413,7 +415,7 @@ def _schwartz_zippel(chain, variants, trials, seed, results):
 
 
 def _is_planar(robot: Robot) -> bool:
-    """All revolute axes parallel in the base frame (at q = 0, hence at every q).
+    """All axes of joints that turn parallel in the base frame (at q = 0, hence at every q).
 
     Then every angular velocity is parallel to that axis.
     """
@@ -423,8 +425,8 @@ def _is_planar(robot: Robot) -> bool:
     axes = []
     for jc in chain_constants(robot):
         orientation = orientation @ (jc.r_const + jc.r_cos).T  # link frame at q = 0, in the base
-        axes.append((jc.prismatic, orientation @ jc.axis))
-    revolute = [a for p, a in axes if not p]
+        axes.append((jc.kind.turns, orientation @ jc.axis))
+    revolute = [a for turns, a in axes if turns]
     if not revolute:
         return False
     e = revolute[0] / np.linalg.norm(revolute[0])

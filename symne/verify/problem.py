@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 from ..dual import dual
 from ..errors import ArgumentError
+from ..joints import LETTERS, letters_help
 
 INERTIA_FIELDS = ("xx", "yy", "zz", "xy", "xz", "yz")
 PARTS = ("all", "mass", "inertia")
@@ -27,7 +28,7 @@ class Problem:
     Attributes
     ----------
     joints : str
-        ``"R"``/``"P"`` per joint.
+        A letter per joint (:data:`symne.joints.LETTERS`).
     terms : list of LinkTerms
         The chain at the configuration.
     qd, qdd : lists of scalars
@@ -75,10 +76,8 @@ ZERO_MATRIX = ((None,) * 3,) * 3
 
 
 def check_joints(joints: str) -> str:
-    if not isinstance(joints, str) or not joints or set(joints) - {"R", "P"}:
-        raise ArgumentError(
-            f"joints: expected letters R (revolute) and P (prismatic) such as 'RRPR', got {joints!r}"
-        )
+    if not isinstance(joints, str) or not joints or set(joints) - set(LETTERS):
+        raise ArgumentError(f"joints: expected letters {letters_help()} such as 'RRPR', got {joints!r}")
     return joints
 
 

@@ -10,9 +10,12 @@ rational square exactly.  Anything else is replaced by a rational point of the
 rotation group or the sphere within about ``1e-12``, and the result says so:
 the identities need exact orthogonality, which a rounded ``cos 0.3`` lacks.
 
-:class:`RobotChain` is then the robot as a formulation: per revolute joint a
-``(cos q, sin q)`` pair, per prismatic joint its position, and the joint
-velocities and accelerations, in the robot's own moving frames.
+:class:`RobotChain` is then the robot as a formulation: per joint that turns
+a ``(cos q, sin q)`` pair, per joint that slides its position ``q`` (a
+helical joint has both: ``q``, ``cos q`` and ``sin q`` are algebraically
+independent functions, bound only by ``cos^2 + sin^2 = 1``, so an identity
+in them is an identity in ``q``), and the joint velocities and accelerations,
+in the robot's own moving frames.
 """
 
 from __future__ import annotations
@@ -55,7 +58,7 @@ class ExactRobot:
 
     @property
     def joint_types(self) -> str:
-        return "".join("P" if j.prismatic else "R" for j in self.joints)
+        return "".join(j.kind.letter for j in self.joints)
 
 
 # --- exact readings of floats -------------------------------------------------------
@@ -310,7 +313,7 @@ def exact_constants(robot: Robot) -> ExactRobot:
 
 
 def robot_link_terms(robot: ExactRobot, alg, cos, sin, q) -> list[LinkTerms]:
-    """Link terms of ``robot`` at ``(cos q_i, sin q_i)`` (revolute) or ``q_i`` (prismatic), any scalars."""
+    """Link terms of ``robot`` at ``(cos q_i, sin q_i)`` (joints that turn) and ``q_i`` (that slide)."""
     return link_terms(robot.joints, q, cos, sin, convert=alg.const)
 
 
@@ -330,9 +333,9 @@ class RobotChain:
         out = []
         for k, jc in enumerate(self.robot.joints):
             i = k + 1
-            if jc.prismatic:
+            if jc.kind.slides:
                 out.append(Var(f"q{i}"))
-            else:
+            if jc.kind.turns:
                 out += [Var(f"s{i}", "sin", f"q{i}"), Var(f"c{i}", "cos", f"q{i}")]
         n = len(self.robot.joints)
         return out + [Var(f"qd{k + 1}") for k in range(n)] + [Var(f"qdd{k + 1}") for k in range(n)]
@@ -343,10 +346,9 @@ class RobotChain:
         cos, sin, q = [], [], []
         for k, jc in enumerate(self.robot.joints):
             i = k + 1
-            if jc.prismatic:
-                cos.append(None), sin.append(None), q.append(values[f"q{i}"])
-            else:
-                cos.append(values[f"c{i}"]), sin.append(values[f"s{i}"]), q.append(None)
+            q.append(values[f"q{i}"] if jc.kind.slides else None)
+            cos.append(values[f"c{i}"] if jc.kind.turns else None)
+            sin.append(values[f"s{i}"] if jc.kind.turns else None)
         robot = self.robot
 
         def dual_terms(velocity):

@@ -10,9 +10,12 @@ joint-space quantity is then a polynomial in these variables, with no sines,
 no cosines and no unit-norm conditions: an identity proved here holds for
 every serial chain with these joint types, DH or not.
 
-Time derivatives follow the rigid-body rule (:func:`rigid_body_rule`): a
-vector fixed in link ``k`` changes as ``w_k x v``, with ``w_k`` the sum of
-``qd_j z_j`` over the revolute joints ``j <= k``.
+A joint kind (:mod:`symne.joints`) enters through its motion subspace
+``(a, b)``: ``a`` is 1 or 0, ``b`` is 0, 1 or, for a helical joint, a free
+pitch ``h_k``.  Time derivatives follow the rigid-body rule
+(:func:`rigid_body_rule`): a vector fixed in link ``k`` changes as
+``w_k x v``, with ``w_k`` the sum of ``a_j qd_j z_j`` over the joints
+``j <= k``.
 
 The chain can carry inertia on every link (``massive=None``) or on one link
 only, and that link's mass terms, inertia terms or both (``part``): every
@@ -28,7 +31,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from ..algebra import add, cross, vadd, vneg, vscale
+from ..algebra import add, cross, mul, vadd, vneg, vscale
+from ..joints import kind_of_letter
 from ..recursion import LinkTerms
 from .algebras import Var
 from .problem import (
@@ -63,20 +67,19 @@ def inertia_rate(w, inertia):
 def rigid_body_rule(links, velocity, zero):
     """The link terms as dual numbers: ``eps`` is the derivative along ``velocity``.
 
-    ``z_k`` is fixed in link ``k - 1`` (and in link ``k`` too for a revolute
-    joint, the same rate since ``w_k - w_{k-1}`` is parallel to it);
-    ``P_{k+1}`` and the centre of mass are fixed in link ``k``, while ``P_k``
-    is fixed in link ``k - 1``, so ``r_k`` grows by ``qd_k z_k`` when joint
-    ``k`` slides; the inertia tensor turns with link ``k``.
+    ``z_k`` is fixed in link ``k - 1`` (and in link ``k`` too, the same rate
+    since ``w_k - w_{k-1}`` is parallel to it); ``P_{k+1}`` and the centre of
+    mass are fixed in link ``k``, while ``P_k`` is fixed in link ``k - 1``, so
+    ``r_k`` grows by ``slide qd_k z_k`` when joint ``k`` slides; the inertia
+    tensor turns with link ``k``.
     """
     out = []
     w = None
     for link, v in zip(links, velocity, strict=True):
         w_prev = w
-        if not link.prismatic:
-            w = vadd(w, vscale(v, link.axis))
+        w = vadd(w, vscale(mul(link.spin, v), link.axis))
         d_axis = cross(w_prev, link.axis)
-        d_next = vadd(cross(w, link.to_next), vscale(v, link.axis) if link.prismatic else None)
+        d_next = vadd(cross(w, link.to_next), vscale(mul(link.slide, v), link.axis))
         d_com = cross(w, link.next_to_com)
         d_inertia = inertia_rate(w, link.inertia)
         to_next = dual_vec(link.to_next, d_next, zero)
@@ -85,7 +88,8 @@ def rigid_body_rule(links, velocity, zero):
             LinkTerms(
                 rotation=None,
                 axis=dual_vec(link.axis, d_axis, zero),
-                prismatic=link.prismatic,
+                spin=link.spin,
+                slide=link.slide,
                 to_next=to_next,
                 next_to_com=next_to_com,
                 to_com=vadd(to_next, next_to_com),
@@ -103,10 +107,11 @@ class WorldChain:
     Parameters
     ----------
     joints : str
-        ``"R"``/``"P"`` per joint, base to tip.
+        A letter per joint (:data:`symne.joints.LETTERS`: ``R``, ``P``,
+        ``H``), base to tip.  A helical joint's pitch is a free variable ``h_k``.
     planar : bool
-        The degenerate planar case: every revolute axis is the world ``z``
-        axis and every prismatic axis lies in the ``xy`` plane.
+        The degenerate planar case: the axis of every joint that turns is the
+        world ``z`` axis, and every other axis lies in the ``xy`` plane.
     massive : int or None
         Only this link (0-based) has mass and inertia; ``None``: every link.
     part : {"all", "mass", "inertia"}
@@ -145,10 +150,13 @@ class WorldChain:
         names = []
         for k, joint in enumerate(self.joints):
             i = k + 1
+            kind = kind_of_letter(joint)
             if not self.planar:
                 names += [f"z{i}{c}" for c in "xyz"]
-            elif joint == "P":
+            elif not kind.turns:
                 names += [f"z{i}x", f"z{i}y"]
+            if kind.pitched:
+                names.append(f"h{i}")
             if self._com_coordinates:
                 names += [f"s{i}{c}" for c in "xyz"]
                 if k == self.massive:
@@ -170,12 +178,14 @@ class WorldChain:
         links = []
         for k, joint in enumerate(self.joints):
             i = k + 1
+            kind = kind_of_letter(joint)
             if not self.planar:
                 axis = tuple(values[f"z{i}{c}"] for c in "xyz")
-            elif joint == "P":
+            elif not kind.turns:
                 axis = (values[f"z{i}x"], values[f"z{i}y"], None)
             else:
                 axis = (None, None, 1)
+            spin, slide = kind.weights(values.get(f"h{i}"))
             to_next, next_to_com, to_com = self._positions(values, k)
             mass, inertia = None, ZERO_MATRIX
             if self._carries_inertia(k):
@@ -186,7 +196,8 @@ class WorldChain:
                 LinkTerms(
                     rotation=None,
                     axis=axis,
-                    prismatic=joint == "P",
+                    spin=spin,
+                    slide=slide,
                     to_next=to_next,
                     next_to_com=next_to_com,
                     to_com=to_com,
