@@ -121,6 +121,7 @@ def random_robot(
     prismatic: bool = True,
     rotors: bool = True,
     gravity=None,
+    helical: bool = False,
 ) -> Robot:
     """A random spatial serial robot.
 
@@ -131,10 +132,13 @@ def random_robot(
         revolute joints, so M depends on q and the Coriolis terms are not zero)
     rotors : give joints random reflected rotor inertias
     gravity : 3 numbers, or None for a random direction of magnitude 9.81
+    helical : make about one joint in three of the others helical, with a pitch
+        in (-0.1, 0.1) m/rad (off by default, so the other draws stay as they were)
     """
     slides = rng.uniform(size=dof) < 0.25 if prismatic else np.zeros(dof, dtype=bool)
     while dof - slides.sum() < min(2, dof):
         slides[np.flatnonzero(slides)[0]] = False
+    screws = (rng.uniform(size=dof) < 1 / 3) & ~slides if helical else np.zeros(dof, dtype=bool)
     joints = []
     previous = None
     for i in range(dof):
@@ -144,7 +148,8 @@ def random_robot(
             # row put on its own joint axis: the two joints would be coaxial.
             kind = "mdh"
         previous = kind
-        joint_type = "prismatic" if slides[i] else "revolute"
+        joint_type = "prismatic" if slides[i] else "helical" if screws[i] else "revolute"
+        pitch = float(rng.uniform(-0.1, 0.1)) if screws[i] else None
         joints.append(
             Joint(
                 name=f"j{i + 1}",
@@ -153,6 +158,7 @@ def random_robot(
                 link=random_link(rng, f"link{i + 1}"),
                 rotor_inertia=float(rng.uniform(0.0, 2e-4)) if rotors else 0.0,
                 gear_ratio=float(rng.uniform(20.0, 160.0)) if rotors else 1.0,
+                pitch=pitch,
             )
         )
     if gravity is None:

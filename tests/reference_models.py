@@ -14,7 +14,8 @@ formulas:
 * :func:`pinocchio_reference` -- a Pinocchio model assembled here from
   ``pin.SE3`` and ``pin.Inertia`` objects, one per DH row or origin, with
   Pinocchio's own joint models (``RZ``/``PZ`` for DH rows, unaligned ones for
-  general axes), so Pinocchio's C++ does the rest.
+  general axes, ``HelicalUnaligned`` for helical joints), so Pinocchio's C++
+  does the rest.
 * :func:`rtb_reference` -- a Robotics Toolbox ``DHRobot`` (its own DH code)
   for robots made of DH rows.
 
@@ -38,9 +39,12 @@ import numpy as np
 
 @dataclass(frozen=True)
 class RawJoint:
-    """One joint as written: ``kind`` is "dh", "mdh" or "origin", ``params`` its numbers."""
+    """One joint as written: ``kind`` is "dh", "mdh" or "origin", ``params`` its numbers.
 
-    revolute: bool
+    ``type`` is "revolute", "prismatic" or "helical" (turns by ``q`` and slides ``pitch * q``).
+    """
+
+    type: str
     kind: str
     params: dict
     mass: float
@@ -49,6 +53,21 @@ class RawJoint:
     inertia_rpy: tuple
     rotor_inertia: float
     gear_ratio: float
+    pitch: float = 0.0
+
+    @property
+    def revolute(self) -> bool:
+        return self.type == "revolute"
+
+    @property
+    def turns(self) -> bool:
+        """The joint turns by ``q`` about its axis (revolute or helical)."""
+        return self.type in ("revolute", "helical")
+
+    @property
+    def travel(self) -> float:
+        """How far the joint slides along its axis per unit ``q``: 1 (prismatic), the pitch (helical), 0."""
+        return {"revolute": 0.0, "prismatic": 1.0, "helical": self.pitch}[self.type]
 
 
 @dataclass(frozen=True)
@@ -77,7 +96,8 @@ def raw_from_robot(robot) -> RawRobot:
         link = j.link
         joints.append(
             RawJoint(
-                revolute=j.type == "revolute",
+                type=j.type,
+                pitch=0.0 if j.pitch is None else float(j.pitch),
                 kind=kind,
                 params=params,
                 mass=float(link.mass),
@@ -122,7 +142,8 @@ def raw_from_toml(path) -> RawRobot:
         link = j["link"]
         joints.append(
             RawJoint(
-                revolute=j["type"] == "revolute",
+                type=j["type"],
+                pitch=_number(j.get("pitch", 0.0)),
                 kind=kind,
                 params=params,
                 mass=_number(link["mass"]),
@@ -258,8 +279,8 @@ def joint_transform(joint: RawJoint, q) -> np.ndarray:
     """Frame ``i - 1`` to link frame ``i`` at joint position ``q`` (float or Jet)."""
     p = joint.params
     if joint.kind in ("dh", "mdh"):
-        theta = p["theta"] + q if joint.revolute else p["theta"]
-        d = p["d"] if joint.revolute else p["d"] + q
+        theta = p["theta"] + q if joint.turns else p["theta"]
+        d = p["d"] + joint.travel * q if joint.travel else p["d"]
         rz_tz = _rz(_cos(theta), _sin(theta)) @ _t(0, 0, d)
         tx_rx = _t(p["a"], 0, 0) @ _rx(math.cos(p["alpha"]), math.sin(p["alpha"]))
         if joint.kind == "dh":  # Rz(theta) Tz(d) Tx(a) Rx(alpha)
@@ -268,9 +289,11 @@ def joint_transform(joint: RawJoint, q) -> np.ndarray:
     axis = np.asarray(p["axis"], dtype=float)
     axis = axis / math.sqrt(float(axis @ axis))
     fixed = _t(*p["xyz"]) @ _rpy(*p["rpy"], cos=math.cos, sin=math.sin)
-    if joint.revolute:
-        return fixed @ _about(axis, _cos(q), _sin(q))
-    return fixed @ _t(*(axis * q))
+    if joint.turns:
+        fixed = fixed @ _about(axis, _cos(q), _sin(q))
+    if joint.travel:  # along the axis: commutes with the turn about it
+        fixed = fixed @ _t(*(axis * joint.travel * q))
+    return fixed
 
 
 def link_frames(raw: RawRobot, q) -> list[np.ndarray]:
@@ -380,12 +403,20 @@ def pinocchio_reference(raw: RawRobot):
             screw = se3(rotate("z", p["theta"]), (0, 0, p["d"]))
             twist = se3(rotate("x", p["alpha"]), (p["a"], 0, 0))
             before, post = (se3(), screw * twist) if joint.kind == "dh" else (twist * screw, se3())
-            model_type = pin.JointModelRZ() if joint.revolute else pin.JointModelPZ()
+            model_type = (
+                pin.JointModelHelicalUnaligned(np.array([0.0, 0.0, 1.0]), joint.pitch)
+                if joint.type == "helical"
+                else pin.JointModelRZ()
+                if joint.revolute
+                else pin.JointModelPZ()
+            )
         else:
             before, post = se3(pin.rpy.rpyToMatrix(*p["rpy"]), p["xyz"]), se3()
             axis = np.asarray(p["axis"], dtype=float) / np.linalg.norm(p["axis"])
             model_type = (
-                pin.JointModelRevoluteUnaligned(axis)
+                pin.JointModelHelicalUnaligned(axis, joint.pitch)
+                if joint.type == "helical"
+                else pin.JointModelRevoluteUnaligned(axis)
                 if joint.revolute
                 else pin.JointModelPrismaticUnaligned(axis)
             )
@@ -428,8 +459,8 @@ def rtb_reference(raw: RawRobot):
 
     links = []
     for joint in raw.joints:
-        if joint.kind not in ("dh", "mdh"):
-            raise ValueError("rtb_reference: only DH rows")
+        if joint.kind not in ("dh", "mdh") or joint.type == "helical":
+            raise ValueError("rtb_reference: only revolute and prismatic DH rows")
         p = joint.params
         common = dict(
             a=p["a"],

@@ -100,7 +100,7 @@ ERROR_CASES = {
     "unknown joint type": (
         TYPE2,
         'name = "j2"\ntype = "revolut"',
-        "arm.toml: joint 2 ('j2'): type: expected one of revolute, prismatic, got 'revolut'",
+        "arm.toml: joint 2 ('j2'): type: expected one of revolute, prismatic, helical, got 'revolut'",
     ),
     "negative rotor inertia": (
         "rotor_inertia = 1e-4",

@@ -9,7 +9,7 @@ import pytest
 from conftest import random_robot
 
 import symne
-from symne.algebra import cross, vadd, vscale
+from symne.algebra import cross, mul, vadd, vscale
 from symne.forward_kinematics import link_poses
 from symne.link_terms import chain_constants, link_terms
 from symne.recursion import ne_star_sweep
@@ -171,9 +171,8 @@ def parent_points_rule(links, velocity, zero):
     fixed, w = [], None
     for t, link, v in zip(out, links, velocity, strict=True):
         w_parent = w
-        if not link.prismatic:
-            w = vadd(w, vscale(v, link.axis))
-        slide = vscale(v, link.axis) if link.prismatic else None
+        w = vadd(w, vscale(mul(link.spin, v), link.axis))
+        slide = vscale(mul(link.slide, v), link.axis)
         to_next = dual_vec(link.to_next, vadd(cross(w_parent, link.to_next), slide), zero)
         fixed.append(replace(t, to_next=to_next, to_com=vadd(to_next, t.next_to_com)))
     return fixed
@@ -188,7 +187,7 @@ def frozen_inertia_rule(links, velocity, zero):
 
 
 @pytest.mark.parametrize("rule", [frozen_axes_rule, parent_points_rule])
-@pytest.mark.parametrize("joints", ["RRR", "RPR", "PRP"])
+@pytest.mark.parametrize("joints", ["RRR", "RPR", "PRP", "RHR", "HPH"])
 def test_a_broken_derivative_rule_makes_every_variant_fail(rule, joints):
     assert verify_variants(joints=joints).passing  # the sound rule passes some variants
     broken = verify_variants(joints=joints, derivative_rule=rule)
@@ -230,7 +229,9 @@ def _world_values(robot, q, qd):
     values = {}
     for k, jc in enumerate(constants):
         i, w = k + 1, poses.rotations[k]
-        slide = q[k] * jc.axis if jc.prismatic else 0.0
+        slide = jc.slide * q[k] * jc.axis
+        if jc.kind.pitched:
+            values[f"h{i}"] = float(jc.slide)
         tip = (
             poses.joint_points[k + 1]
             if k + 1 < robot.dof
@@ -251,11 +252,14 @@ def _world_values(robot, q, qd):
     return values
 
 
+@pytest.mark.parametrize("helical", [False, True])
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_world_formulation_and_rigid_body_rule_match_the_numeric_api(seed):
+def test_world_formulation_and_rigid_body_rule_match_the_numeric_api(seed, helical):
     """M, Mdot (rigid-body rule) and C* of world-frame terms equal the moving-frame numeric code."""
     rng = np.random.default_rng(seed)
-    robot = random_robot(rng, 4, rotors=False)
+    robot = random_robot(rng, 4, rotors=False, helical=helical)
+    while helical and "H" not in robot.joint_types:
+        robot = random_robot(rng, 4, rotors=False, helical=helical)
     q, qd = rng.uniform(-np.pi, np.pi, 4), rng.uniform(-2, 2, 4)
     problem = WorldChain(robot.joint_types).build(_Given(_world_values(robot, q, qd)))
     units = [[1.0 if k == j else None for k in range(4)] for j in range(4)]
@@ -274,16 +278,18 @@ def test_world_formulation_and_rigid_body_rule_match_the_numeric_api(seed):
 
 def test_dh_link_terms_mirror_kinematics():
     rng = np.random.default_rng(7)
-    robot = random_robot(rng, 5, placements=("dh",), rotors=False)
-    q = rng.uniform(-np.pi, np.pi, 5)
+    robot = random_robot(rng, 6, placements=("dh",), rotors=False, helical=True)
+    assert set(robot.joint_types) == {"R", "P", "H"}
+    q = rng.uniform(-np.pi, np.pi, 6)
     expected = link_terms(chain_constants(robot), q, np.cos(q), np.sin(q))
     for joint, qi, want in zip(robot.joints, q, expected, strict=True):
-        p, prismatic = joint.placement, joint.type == "prismatic"
-        theta = p.theta if prismatic else p.theta + qi
-        d = p.d + qi if prismatic else p.d
+        p, (spin, slide) = joint.placement, joint.subspace
+        theta = p.theta + spin * qi
+        d = p.d + slide * qi
         com = tuple(float(x) for x in joint.link.com)
+        weights = joint.kind.weights(joint.pitch)
         got = dh_link_terms(
-            np.cos(p.alpha), np.sin(p.alpha), p.a, d, np.cos(theta), np.sin(theta), prismatic, com, 1, None
+            np.cos(p.alpha), np.sin(p.alpha), p.a, d, np.cos(theta), np.sin(theta), weights, com, 1, None
         )
         zero = lambda x: 0.0 if x is None else x  # noqa: E731
         np.testing.assert_allclose(

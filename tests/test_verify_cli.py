@@ -133,7 +133,7 @@ def test_certificates_written_and_checked(capsys, tmp_path):
     [
         (["--dof", "0"], "dof: expected a positive number of joints, got 0"),
         (["--dof", "seven"], "'seven' is not a valid integer"),
-        (["--joints", "RXR"], "joints: expected letters R (revolute) and P"),
+        (["--joints", "RXR"], "joints: expected letters R (revolute), P (prismatic) and H (helical)"),
         (["--dof", "3", "--joints", "RR"], "does not match"),
         (["--dof", "3", "--robot", "lwr3"], "not both"),
         (["--robot", "no-such-robot"], "no-such-robot"),
