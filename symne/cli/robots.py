@@ -92,7 +92,7 @@ def _placement_section(robot: Robot) -> list[str]:
             [
                 str(i),
                 j.name + ("*" if j.placement.modified and len(conventions) > 1 else ""),
-                j.type,
+                _type(j),
                 _angle(j.placement.alpha),
                 _number(j.placement.a),
                 _number(j.placement.d),
@@ -110,13 +110,18 @@ def _placement_section(robot: Robot) -> list[str]:
             text = (
                 f"{kind}: alpha={_angle(p.alpha)} a={_number(p.a)} d={_number(p.d)} theta={_angle(p.theta)}"
             )
-            rows.append([str(i), j.name, j.type, text, "", "", ""])
+            rows.append([str(i), j.name, _type(j), text, "", "", ""])
         else:
             rows.append(
-                [str(i), j.name, j.type, "origin", _vector(p.xyz), _vector(p.rpy, _angle), _vector(p.axis)]
+                [str(i), j.name, _type(j), "origin", _vector(p.xyz), _vector(p.rpy, _angle), _vector(p.axis)]
             )
     heading = "Joints (origin: parent link frame to joint frame, roll-pitch-yaw; axis in the joint frame):"
     return [heading, *_table(["#", "name", "type", "placement", "xyz", "rpy", "axis"], rows)]
+
+
+def _type(joint) -> str:
+    """The joint's kind, with its pitch when it has one: ``helical(h=0.02)``."""
+    return joint.type if joint.pitch is None else f"{joint.type}(h={_number(joint.pitch)})"
 
 
 def _link_section(robot: Robot) -> list[str]:

@@ -42,7 +42,11 @@ def _check_certificate(path: str, as_json: bool) -> int:
 @click.option(
     "--dof", type=int, metavar="N", help="Joints of the general chain (all revolute unless --joints)."
 )
-@click.option("--joints", metavar="LETTERS", help="Joint types of the general chain, e.g. RRPR.")
+@click.option(
+    "--joints",
+    metavar="LETTERS",
+    help="Joint types of the general chain: R (revolute), P (prismatic), H (helical), e.g. RRPR.",
+)
 @click.option("--robot", metavar="NAME|FILE", help="A concrete robot instead: built-in name or robot file.")
 @click.option(
     "--engine",
@@ -67,7 +71,7 @@ def _check_certificate(path: str, as_json: bool) -> int:
     show_default=True,
     help="Polynomial arithmetic of the symbolic engine.",
 )
-@click.option("--planar", is_flag=True, help="The degenerate planar chain (all revolute axes parallel).")
+@click.option("--planar", is_flag=True, help="The degenerate planar chain (all turning axes parallel).")
 @click.option("--variants", metavar="LIST", help="Only these variants, e.g. 0001,1110,christoffel.")
 @click.option("--trials", type=int, default=2, show_default=True, help="Random points (exact engine).")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random points.")

@@ -13,8 +13,8 @@ JSON schema ``symne-verify/1`` (:meth:`VerifyReport.to_dict`)
                  rows) or ``"robot"`` (a concrete robot, symbolic ``q``, ``qd``)
 ``backend``      polynomial backend (``"flint"`` / ``"sympy"``), ``null`` for ``exact``
 ``robot``        ``null``, or ``{name, fingerprint, exact, max_deviation, notes}``
-``planar``       every angular velocity is parallel (all revolute axes
-                 parallel, or fewer than two revolute joints): a degenerate case
+``planar``       every angular velocity is parallel (the axes of all joints that
+                 turn parallel, or fewer than two such joints): a degenerate case
 ``method``       one sentence: what was proved and how
 ``variants``     list, one per variant, in binary order:
                  ``variant`` (``"0001"``), ``skew_consistent`` (bool),
@@ -244,8 +244,8 @@ class VerifyReport:
         notes = [line]
         if self.planar:
             notes.append(
-                "degenerate chain: every angular velocity is parallel (all revolute axes parallel, or fewer "
-                "than two revolute joints), so the variants' velocity-quadratic terms (nearly all) coincide; "
+                "degenerate chain: every angular velocity is parallel (all turning axes parallel, or fewer "
+                "than two joints that turn), so the variants' velocity-quadratic terms (nearly all) coincide; "
                 "spatial chains differ"
             )
         if self.robot and not self.robot["exact"]:
