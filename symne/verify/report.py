@@ -245,7 +245,8 @@ class VerifyReport:
         if self.planar:
             notes.append(
                 "degenerate chain: every angular velocity is parallel (all turning axes parallel, or fewer "
-                "than two joints that turn), so the variants' velocity-quadratic terms (nearly all) coincide; "
+                "than two joints that turn), so the variants' velocity-quadratic terms (nearly all) "
+                "coincide; "
                 "spatial chains differ"
             )
         if self.robot and not self.robot["exact"]:
