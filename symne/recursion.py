@@ -227,8 +227,6 @@ def ne_star_sweep(
             gyro,
         )
         # The force projection onto the motion subspace: u = spin tau.z + slide f.z.
-        u[i] = add(
-            add(_project(link.spin, tau, link.axis), _project(link.slide, f, link.axis)),
-            mul(link.rotor, _at(qdd, i)),
-        )
+        force = add(_project(link.spin, tau, link.axis), _project(link.slide, f, link.axis))
+        u[i] = add(force, mul(link.rotor, _at(qdd, i)))
     return u

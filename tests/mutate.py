@@ -73,8 +73,8 @@ MUTATIONS = [
         "rotor-dropped",
         "the rotor term dropped from the joint force",
         "symne/recursion.py",
-        "u[i] = add(dot(force, link.axis), mul(link.rotor, _at(qdd, i)))",
-        "u[i] = dot(force, link.axis)",
+        "u[i] = add(force, mul(link.rotor, _at(qdd, i)))",
+        "u[i] = force",
         CORE,
     ),
     Mutation(
@@ -152,8 +152,8 @@ MUTATIONS = [
         "prismatic-com-fixed",
         "a prismatic joint slides the next joint but not the link's centre of mass",
         "symne/link_terms.py",
-        "            to_com = vadd(fixed.to_com, slide)\n",
-        "            to_com = fixed.to_com\n",
+        "            to_com = vadd(to_com, slide)\n",
+        "",
         CORE,
     ),
     Mutation(
