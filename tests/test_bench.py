@@ -352,7 +352,18 @@ def test_every_line_of_the_table_fits_120_columns(run_2dof):
     assert WIDTH == 120
     lines = format_table(run_2dof).splitlines()
     assert max(len(line) for line in lines) <= WIDTH
-    assert any(line.startswith("  calls timed: ") and "symne.coriolis_matrix" in line for line in lines)
+    # The list wraps where the widths fall, and its order follows the measured times: read it whole.
+    blocks, current = [], None
+    for line in lines:
+        if line.startswith("  calls timed: "):
+            current = [line]
+            blocks.append(current)
+        elif current is not None and line.startswith("      "):
+            current.append(line)
+        else:
+            current = None
+    calls = [" ".join(part.strip() for part in block) for block in blocks]
+    assert any("symne.coriolis_matrix;" in text or text.endswith("symne.coriolis_matrix") for text in calls)
 
 
 def test_a_large_raw_closed_form_is_timed_in_numpy_and_not_compiled(tmp_path, monkeypatch):
