@@ -35,6 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .transforms import matmul, norm
+
 __all__ = [
     "JointKind",
     "KINDS",
@@ -113,15 +115,15 @@ class JointKind:
         ``a q`` (Rodrigues), the translation ``b q`` along it; the two commute.
         """
         axis = np.asarray(axis, dtype=float)
-        norm = np.linalg.norm(axis)
-        if norm == 0:  # no direction to move in (the model refuses it on a chain)
+        length = norm(axis)
+        if length == 0:  # no direction to move in (the model refuses it on a chain)
             return np.eye(3), np.zeros(3)
-        axis = axis / norm
+        axis = axis / length
         a, b = self.subspace(pitch)
         rotation = np.eye(3)
         if a:
             k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
-            rotation = np.eye(3) + math.sin(a * q) * k + (1.0 - math.cos(a * q)) * (k @ k)
+            rotation = np.eye(3) + math.sin(a * q) * k + (1.0 - math.cos(a * q)) * matmul(k, k)
         return rotation, (float(b) * q) * axis if b else np.zeros(3)
 
     def pinocchio_model(self, pin, pitch=None):

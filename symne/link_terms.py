@@ -26,7 +26,7 @@ from .algebra import add, mul, vadd, vscale
 from .joints import JointKind
 from .model import DH, Robot
 from .recursion import LinkTerms
-from .transforms import rot_x, rot_z, skew
+from .transforms import matmul, norm, rot_x, rot_z, skew
 
 # Entries this close to 0 or +-1 are float noise of cos(pi/2) and friends;
 # snapping them keeps zeros out of the arithmetic and out of generated code.
@@ -86,7 +86,7 @@ class FloatReading:
 
     def unit(self, v, where: str):
         v = np.asarray(v, dtype=float)
-        return v / np.linalg.norm(v)
+        return v / norm(v)
 
     def rot_x(self, angle, where: str):
         return rot_x(angle)
@@ -123,7 +123,7 @@ class FloatReading:
         return a.T
 
     def mm(self, a, b):
-        return a @ b
+        return matmul(a, b)
 
     def add(self, a, b):
         return a + b

@@ -145,8 +145,10 @@ class Link:
 
     def inertia_in_link_frame(self) -> np.ndarray:
         """Inertia about the centre of mass, with axes of the link frame."""
+        from .transforms import matmul  # the same bits on every CPU (see transforms)
+
         r = self.inertial_frame()
-        return r @ self.inertia.matrix() @ r.T
+        return matmul(matmul(r, self.inertia.matrix()), r.T)
 
 
 @dataclass(frozen=True)

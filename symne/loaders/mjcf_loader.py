@@ -27,6 +27,7 @@ import numpy as np
 
 from ..joints import KINDS
 from ..model import Inertia, Robot, RobotModelError
+from ..transforms import matmul
 from .tree import Inertial, Tree, TreeJoint, serial_chain
 
 __all__ = ["load_mjcf"]
@@ -123,8 +124,8 @@ def _tree(path: Path) -> Tree:
                 type=kind,
                 parent=parent,
                 child=child,
-                xyz=tuple(float(x) for x in xyz + rotation @ offset),
-                rotation=rotation @ turn,
+                xyz=tuple(float(x) for x in xyz + matmul(rotation, offset)),
+                rotation=matmul(rotation, turn),
                 axis=axis,
                 armature=float(m.dof_armature[m.jnt_dofadr[j]]),
             )

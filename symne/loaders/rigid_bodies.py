@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..transforms import matmul
+
 __all__ = ["Body", "lump"]
 
 
@@ -26,8 +28,8 @@ class Body:
         """The same body seen from a frame in which this body's frame sits at ``(rotation, translation)``."""
         return Body(
             mass=self.mass,
-            com=rotation @ self.com + translation,
-            inertia=rotation @ self.inertia @ rotation.T,
+            com=matmul(rotation, self.com) + translation,
+            inertia=matmul(matmul(rotation, self.inertia), rotation.T),
         )
 
 
@@ -49,5 +51,5 @@ def lump(bodies) -> Body:
     inertia = np.zeros((3, 3))
     for b in bodies:
         d = b.com - com
-        inertia += b.inertia + b.mass * (float(d @ d) * np.eye(3) - np.outer(d, d))
+        inertia += b.inertia + b.mass * (float(matmul(d, d)) * np.eye(3) - np.outer(d, d))
     return Body(mass=float(mass), com=com, inertia=0.5 * (inertia + inertia.T))

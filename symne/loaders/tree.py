@@ -42,7 +42,7 @@ from ..model import (
     as_rotation,
     validate_link,
 )
-from ..transforms import matrix_rpy, rpy_matrix
+from ..transforms import matmul, matrix_rpy, rpy_matrix
 from .rigid_bodies import Body, lump
 
 __all__ = ["Inertial", "TreeJoint", "Tree", "serial_chain", "MOVING"]
@@ -113,7 +113,7 @@ class _Frame:
         self.translation = np.zeros(3) if translation is None else translation
 
     def then(self, rotation, translation) -> _Frame:
-        return _Frame(self.rotation @ rotation, self.translation + self.rotation @ np.asarray(translation))
+        return _Frame(matmul(self.rotation, rotation), self.translation + matmul(self.rotation, translation))
 
 
 def _motion(joint: TreeJoint, value: float):
@@ -126,7 +126,7 @@ def _motion(joint: TreeJoint, value: float):
 def _placement(joint: TreeJoint, value: float):
     """Parent link frame to child link frame with the joint at ``value``."""
     r, p = _motion(joint, value)
-    return joint.rotation @ r, np.asarray(joint.xyz, dtype=float) + joint.rotation @ p
+    return matmul(joint.rotation, r), np.asarray(joint.xyz, dtype=float) + matmul(joint.rotation, p)
 
 
 def _tree_structure(tree: Tree):
@@ -365,10 +365,10 @@ def _base_gravity(tree, root, base, parent_joint, locked, gravity):
     g = np.asarray(tree.gravity if gravity is None else gravity, dtype=float)
     rotation = np.eye(3)
     for joint in _path(root, base, parent_joint):
-        rotation = rotation @ _placement(joint, locked.get(joint.name, 0.0))[0]
+        rotation = matmul(rotation, _placement(joint, locked.get(joint.name, 0.0))[0])
     if np.array_equal(rotation, np.eye(3)):
         return tuple(float(x) for x in g)
-    return tuple(float(x) for x in rotation.T @ g)
+    return tuple(float(x) for x in matmul(rotation.T, g))
 
 
 def _exact_rpy(rotation: np.ndarray):
@@ -413,11 +413,11 @@ def _body_link(tree: Tree, joint: TreeJoint, parts) -> Link:
         link, inertial, frame = parts[0]
         if frame.exact:  # the chain link itself: keep the file's numbers as written
             return _own_link(inertial, name)
-        rpy, rotation = _exact_rpy(frame.rotation @ inertial.rotation)
+        rpy, rotation = _exact_rpy(matmul(frame.rotation, inertial.rotation))
         return Link(
             name=name,
             mass=inertial.mass,
-            com=tuple(float(x) for x in frame.rotation @ np.asarray(inertial.com) + frame.translation),
+            com=tuple(float(x) for x in matmul(frame.rotation, inertial.com) + frame.translation),
             inertia=inertial.inertia,
             inertia_rpy=rpy,
             inertia_rotation=rotation,
@@ -427,7 +427,7 @@ def _body_link(tree: Tree, joint: TreeJoint, parts) -> Link:
         own = Body(
             mass=inertial.mass,
             com=np.asarray(inertial.com, dtype=float),
-            inertia=inertial.rotation @ inertial.inertia.matrix() @ inertial.rotation.T,
+            inertia=matmul(matmul(inertial.rotation, inertial.inertia.matrix()), inertial.rotation.T),
         )
         bodies.append(own.moved(frame.rotation, frame.translation))
     total = lump(bodies)

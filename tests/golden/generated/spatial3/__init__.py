@@ -37,19 +37,19 @@ FUNCTIONS = (
 )
 #: Operations per function: ``after_cse`` as emitted, ``before_cse`` written out in full.
 OPERATION_COUNTS = {
-    "mass_matrix": {"before_cse": 57723, "after_cse": 328, "route": "closed form"},
+    "mass_matrix": {"before_cse": 57723, "after_cse": 326, "route": "closed form"},
     "gravity_torques": {"before_cse": 34538, "after_cse": 217, "route": "closed form"},
-    "coriolis_vector": {"before_cse": 227497, "after_cse": 453, "route": "NE*"},
-    "coriolis_vector_christoffel": {"before_cse": 227497, "after_cse": 453, "route": "NE*"},
+    "coriolis_vector": {"before_cse": 227497, "after_cse": 454, "route": "NE*"},
+    "coriolis_vector_christoffel": {"before_cse": 227497, "after_cse": 454, "route": "NE*"},
     "coriolis_matrix_christoffel": {"before_cse": 562197, "after_cse": 974, "route": "NE*"},
-    "coriolis_matrix_ne": {"before_cse": 263555, "after_cse": 767, "route": "NE*"},
-    "coriolis_transpose_qd": {"before_cse": 361900, "after_cse": 868, "route": "NE*"},
-    "coriolis_transpose_qd_sweeps": {"before_cse": 263570, "after_cse": 781, "route": "NE*"},
-    "coriolis_transpose_qd_christoffel": {"before_cse": 361900, "after_cse": 868, "route": "NE*"},
-    "momentum": {"before_cse": 62222, "after_cse": 310, "route": "NE*"},
-    "inverse_dynamics": {"before_cse": 304018, "after_cse": 559, "route": "NE*"},
+    "coriolis_matrix_ne": {"before_cse": 263555, "after_cse": 766, "route": "NE*"},
+    "coriolis_transpose_qd": {"before_cse": 361900, "after_cse": 869, "route": "NE*"},
+    "coriolis_transpose_qd_sweeps": {"before_cse": 263570, "after_cse": 780, "route": "NE*"},
+    "coriolis_transpose_qd_christoffel": {"before_cse": 361900, "after_cse": 869, "route": "NE*"},
+    "momentum": {"before_cse": 62222, "after_cse": 309, "route": "NE*"},
+    "inverse_dynamics": {"before_cse": 304018, "after_cse": 558, "route": "NE*"},
     "passivity_torque": {"before_cse": 319579, "after_cse": 597, "route": "NE*"},
-    "passivity_torque_christoffel": {"before_cse": 561227, "after_cse": 697, "route": "NE*"},
+    "passivity_torque_christoffel": {"before_cse": 561227, "after_cse": 694, "route": "NE*"},
     "observer_terms": {"before_cse": 458663, "after_cse": 1135, "route": "NE*"},
 }
 #: How this package was generated; ``python -m symne.codegen.check`` regenerates from it.
