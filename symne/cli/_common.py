@@ -94,6 +94,17 @@ _ROBOT_OPTIONS = (
 ROBOT_OPTION_NAMES = ("base", "tip", "gravity_text", "lock_items")
 
 
+def choice_option(*names: str, choices, default: str, help: str):
+    """A click option taking one of ``choices``, its default shown in ``--help``.
+
+    Every command's one-of-several options read the same way (click's own one-line error
+    names the option and the choices), and a new one is one line of names and one of help.
+    """
+    return click.option(
+        *names, type=click.Choice(list(choices)), default=default, show_default=True, help=help
+    )
+
+
 def robot_options(command):
     """Add ``--base``, ``--tip``, ``--gravity`` and ``--lock`` to a command (see :func:`load_cli_robot`)."""
     for option in reversed(_ROBOT_OPTIONS):

@@ -10,7 +10,7 @@ import click
 
 from ..errors import pip_install
 from ..joints import KINDS, kind_of_letter
-from ._common import ROBOT_OPTION_NAMES, UserError, load_cli_robot, robot_options
+from ._common import ROBOT_OPTION_NAMES, UserError, choice_option, load_cli_robot, robot_options
 
 BACKENDS = ("auto", "library", "c", "numpy")
 
@@ -100,11 +100,10 @@ def _check_plot_target(path: str) -> None:
 
 @click.command()
 @click.argument("robot")
-@click.option(
+@choice_option(
     "--scenario",
-    type=click.Choice(["collision", "actuator", "none"]),
+    choices=["collision", "actuator", "none"],
     default="collision",
-    show_default=True,
     help="Fault to inject: a force on a link, a drive losing (or biasing) its torque, or nothing.",
 )
 @click.option("--link", type=int, help="Collision: the link hit, 1..N (default: the last).")
@@ -124,11 +123,10 @@ def _check_plot_target(path: str) -> None:
 @click.option(
     "--point", help="Collision point X,Y,Z in the link frame, m (default: the link's centre of mass)."
 )
-@click.option(
+@choice_option(
     "--profile",
-    type=click.Choice(["step", "pulse"]),
+    choices=["step", "pulse"],
     default="step",
-    show_default=True,
     help="Collision: the full force throughout the window (step), or a half sine over it (pulse).",
 )
 @click.option(
@@ -147,11 +145,10 @@ def _check_plot_target(path: str) -> None:
     show_default=True,
     help="Actuator fault: torque offset, N m (a force in N for a prismatic joint).",
 )
-@click.option(
+@choice_option(
     "--trajectory",
-    type=click.Choice(["sine", "quintic"]),
+    choices=["sine", "quintic"],
     default="sine",
-    show_default=True,
     help="Motion tracked: every joint swings from rest, 0.4 rad or 0.05 m each way (sine), or moves rest to "
     "rest by twice that over the whole run (quintic).",
 )
@@ -167,18 +164,16 @@ def _check_plot_target(path: str) -> None:
     show_default=True,
     help="Residual threshold, N m (N for prismatic joints): a number or one per joint.",
 )
-@click.option(
+@choice_option(
     "--ctqd",
-    type=click.Choice(["dual", "sweeps"]),
+    choices=["dual", "sweeps"],
     default="dual",
-    show_default=True,
     help="C^T qd route of the library dynamics backend: O(N) dual numbers or the paper's N sweeps.",
 )
-@click.option(
+@choice_option(
     "--backend",
-    type=click.Choice(BACKENDS),
+    choices=BACKENDS,
     default="auto",
-    show_default=True,
     help="Dynamics backend: auto = symne.compile's C, else its generated NumPy, else the library; "
     "c or numpy = that code of symne.compile (c fails with one line if it cannot be built).",
 )

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from ..verify.engines import ENGINES, FORMULATIONS, POLYNOMIAL_LIBRARIES
-from ._common import UserError, load_cli_robot, robot_options, robot_options_given
+from ._common import UserError, choice_option, load_cli_robot, robot_options, robot_options_given
 
 
 def _check_certificate(path: str, as_json: bool) -> int:
@@ -48,29 +48,26 @@ def _check_certificate(path: str, as_json: bool) -> int:
     help="Joint types of the general chain: R (revolute), P (prismatic), H (helical), e.g. RRPR.",
 )
 @click.option("--robot", metavar="NAME|FILE", help="A concrete robot instead: built-in name or robot file.")
-@click.option(
+@choice_option(
     "--engine",
-    type=click.Choice(ENGINES),
+    choices=ENGINES,
     default="auto",
-    show_default=True,
     help="Exact polynomial identities (symbolic), or random points of prime fields (exact; fast for "
     "large N). auto: symbolic for a general chain; for --robot the general theorem for its joint types "
     "plus exact evaluation on its own numbers (seconds; symbolic on a robot can take GB).",
 )
-@click.option(
+@choice_option(
     "--formulation",
-    type=click.Choice(FORMULATIONS),
+    choices=FORMULATIONS,
     default="world",
-    show_default=True,
     help="Trig-free world-frame variables, or the paper's symbolic DH rows (small N).",
 )
-@click.option(
+@choice_option(
     "--polynomials",
     "--backend",
     "polynomials",
-    type=click.Choice(POLYNOMIAL_LIBRARIES),
+    choices=POLYNOMIAL_LIBRARIES,
     default="flint",
-    show_default=True,
     help="Polynomial library of the symbolic engine (--backend: its old name, still accepted).",
 )
 @click.option("--planar", is_flag=True, help="The degenerate planar chain (all turning axes parallel).")
