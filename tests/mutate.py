@@ -73,8 +73,8 @@ MUTATIONS = [
         "rotor-dropped",
         "the rotor term dropped from the joint force",
         "symne/recursion.py",
-        "return f, tau, add(dot(force, link.axis), mul(link.rotor, qdd_i))",
-        "return f, tau, dot(force, link.axis)",
+        "return f, tau, add(force, mul(link.rotor, qdd_i))",
+        "return f, tau, force",
         CORE,
     ),
     Mutation(
@@ -152,8 +152,8 @@ MUTATIONS = [
         "prismatic-com-fixed",
         "a prismatic joint slides the next joint but not the link's centre of mass",
         "symne/link_terms.py",
-        "            to_com = vadd(fixed.to_com, slide)\n",
-        "            to_com = fixed.to_com\n",
+        "            to_com = vadd(to_com, slide)\n",
+        "",
         CORE,
     ),
     Mutation(

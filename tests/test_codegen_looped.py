@@ -215,3 +215,20 @@ def test_auto_chooses_by_size_and_density():
     assert looped_module.looped_names("unrolled", big) == frozenset()
     closed = looped_module.looped_names("looped", lwr3, christoffel="closed-form")
     assert "coriolis_matrix_christoffel" not in closed and "coriolis_matrix_ne" in closed
+
+
+@pytest.mark.parametrize("backend", ["numpy", "c"])
+def test_helical_revolute_prismatic_chain_in_loops(backend, tmp_path_factory):
+    """All three joint kinds in one chain: three loop bodies, the helical one reading its pitch from
+    the table; looped agrees with unrolled and with the numeric API on 1000 states."""
+    robot = random_robot(np.random.default_rng(1), 6, helical=True)
+    assert set(robot.joint_types) == {"R", "P", "H"}
+    a = package(tmp_path_factory, "helical6_looped", robot, representation="looped")
+    b = package(tmp_path_factory, "helical6_unrolled", robot, representation="unrolled", targets="numpy")
+    source = next(Path(a.__file__).parent.glob("*_dynamics.c")).read_text()
+    assert "2 helical" in source and "pitch" in source
+    _check(a, robot, backend)
+    got = _outputs(getattr(a, f"{backend}_backend"), robot)
+    want = _outputs(b.numpy_backend, robot)
+    for name in ROUTINE_NAMES:
+        assert rel_err(got[name], want[name]) < TOLERANCE, name

@@ -9,14 +9,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import pip_install
+from ..errors import SymneError, pip_install
 from ..model import DH, Robot
 
 __all__ = ["ToolboxUnavailableError", "to_toolbox"]
 
 
-class ToolboxUnavailableError(Exception):
-    """The Robotics Toolbox is not installed, or cannot express this robot; the message says which."""
+class ToolboxUnavailableError(SymneError):
+    """The Robotics Toolbox is not installed, or cannot express this robot; the message says which.
+
+    The benchmark catches it and reports the comparison as skipped; a caller of
+    :func:`to_toolbox` can catch it as any other :class:`symne.SymneError`.
+    """
 
 
 def to_toolbox(robot: Robot):
@@ -31,7 +35,8 @@ def to_toolbox(robot: Robot):
     ------
     ToolboxUnavailableError
         If ``roboticstoolbox`` is missing or a joint is not a DH row, or the
-        chain mixes standard and modified DH.
+        chain mixes standard and modified DH, or has a joint kind the toolbox
+        lacks (helical).
     """
     try:
         import roboticstoolbox as rtb
@@ -46,6 +51,9 @@ def to_toolbox(robot: Robot):
         raise ToolboxUnavailableError(
             "the Robotics Toolbox comparison needs one DH convention for all joints"
         )
+    unexpressed = sorted({j.type for j in robot.joints if not j.kind.toolbox})
+    if unexpressed:
+        raise ToolboxUnavailableError(f"the Robotics Toolbox has no {' or '.join(unexpressed)} joint")
     links = []
     for joint in robot.joints:
         p, link = joint.placement, joint.link

@@ -9,7 +9,8 @@ from pathlib import Path
 import click
 
 from ..errors import pip_install
-from ._common import ROBOT_OPTION_NAMES, UserError, load_cli_robot, robot_options
+from ..joints import KINDS, kind_of_letter
+from ._common import ROBOT_OPTION_NAMES, UserError, choice_option, load_cli_robot, robot_options
 
 BACKENDS = ("auto", "library", "c", "numpy")
 
@@ -99,11 +100,10 @@ def _check_plot_target(path: str) -> None:
 
 @click.command()
 @click.argument("robot")
-@click.option(
+@choice_option(
     "--scenario",
-    type=click.Choice(["collision", "actuator", "none"]),
+    choices=["collision", "actuator", "none"],
     default="collision",
-    show_default=True,
     help="Fault to inject: a force on a link, a drive losing (or biasing) its torque, or nothing.",
 )
 @click.option("--link", type=int, help="Collision: the link hit, 1..N (default: the last).")
@@ -123,11 +123,10 @@ def _check_plot_target(path: str) -> None:
 @click.option(
     "--point", help="Collision point X,Y,Z in the link frame, m (default: the link's centre of mass)."
 )
-@click.option(
+@choice_option(
     "--profile",
-    type=click.Choice(["step", "pulse"]),
+    choices=["step", "pulse"],
     default="step",
-    show_default=True,
     help="Collision: the full force throughout the window (step), or a half sine over it (pulse).",
 )
 @click.option(
@@ -146,11 +145,10 @@ def _check_plot_target(path: str) -> None:
     show_default=True,
     help="Actuator fault: torque offset, N m (a force in N for a prismatic joint).",
 )
-@click.option(
+@choice_option(
     "--trajectory",
-    type=click.Choice(["sine", "quintic"]),
+    choices=["sine", "quintic"],
     default="sine",
-    show_default=True,
     help="Motion tracked: every joint swings from rest, 0.4 rad or 0.05 m each way (sine), or moves rest to "
     "rest by twice that over the whole run (quintic).",
 )
@@ -166,19 +164,17 @@ def _check_plot_target(path: str) -> None:
     show_default=True,
     help="Residual threshold, N m (N for prismatic joints): a number or one per joint.",
 )
-@click.option(
+@choice_option(
     "--ctqd",
-    type=click.Choice(["dual", "sweeps"]),
+    choices=["dual", "sweeps"],
     default="dual",
-    show_default=True,
-    help="C^T qd route of the library backend: O(N) dual numbers or the paper's N sweeps.",
+    help="C^T qd route of the library dynamics backend: O(N) dual numbers or the paper's N sweeps.",
 )
-@click.option(
+@choice_option(
     "--backend",
-    type=click.Choice(BACKENDS),
+    choices=BACKENDS,
     default="auto",
-    show_default=True,
-    help="Dynamics: auto = symne.compile's C, else its generated NumPy, else the library; "
+    help="Dynamics backend: auto = symne.compile's C, else its generated NumPy, else the library; "
     "c or numpy = that code of symne.compile (c fails with one line if it cannot be built).",
 )
 @click.option("--plot", "plot_path", metavar="FILE.png", help="Draw errors and residuals to a PNG.")
@@ -245,21 +241,21 @@ def _joints(joints) -> str:
     return ", ".join(str(j) for j in joints) if joints else "none"
 
 
-#: Units of a revolute (R) and a prismatic (P) joint: its tracking error (shown in milli-units) and its
-#: torque or force.
-_ERROR_UNIT = {"R": "mrad", "P": "mm"}
-_FORCE_UNIT = {"R": "N m", "P": "N"}
-_KIND = {"R": "revolute", "P": "prismatic"}
+#: Per joint letter (symne.joints): its tracking error's unit (shown in milli-units), its force's unit
+#: (torque or force) and its kind's name.
+_ERROR_UNIT = {k.letter: f"m{k.unit}" for k in KINDS.values()}
+_FORCE_UNIT = {k.letter: k.effort_unit for k in KINDS.values()}
+_KIND = {k.letter: k.name for k in KINDS.values()}
 
 
 def _by_kind(values, types: str, text) -> str:
-    """``values`` (one per joint) as text, revolute and prismatic joints apart, each with its unit.
+    """``values`` (one per joint) as text, one kind of joint apart from another, each with its unit.
 
     ``text(values, kind)`` formats the values of one kind.  One kind: ``"1.2 N m"``; both:
     ``"1.2 N m (revolute), 3 N (prismatic)"``.
     """
     parts = []
-    for kind in "RP":
+    for kind in _KIND:
         mine = [v for v, t in zip(values, types, strict=True) if t == kind]
         if mine:
             parts.append((kind, text(mine, kind)))
@@ -269,12 +265,12 @@ def _by_kind(values, types: str, text) -> str:
 
 
 def _tracking_lines(s: dict, types: str, faulty: bool) -> list[str]:
-    """Peak tracking error, before the fault and at the end: mrad for revolute joints, mm for prismatic."""
+    """Peak tracking error, before the fault and at the end: mrad for joints that turn, mm for the others."""
     peak = s["peak_tracking_error_per_joint"]
     before = s["peak_tracking_error_before_fault_per_joint"] if faulty else None
     final = s["final_tracking_error_per_joint"]
     lines = []
-    for kind in "RP":
+    for kind in _KIND:
         index = [i for i, t in enumerate(types) if t == kind]
         if not index:
             continue
@@ -307,7 +303,7 @@ def _report(s: dict) -> str:
         )
     else:
         if fault["scale"] == 0 and fault["bias"] == 0:
-            what = "loses its torque" if types[fault["joint"] - 1] == "R" else "loses its force"
+            what = f"loses its {kind_of_letter(types[fault['joint'] - 1]).effort}"
         else:
             unit = _FORCE_UNIT[types[fault["joint"] - 1]]
             what = f"delivers {fault['scale']:g} x command + {fault['bias']:g} {unit}"

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import click
 
-from ..verify.engines import BACKENDS, ENGINES, FORMULATIONS
-from ._common import UserError, load_cli_robot, robot_options, robot_options_given
+from ..verify.engines import ENGINES, FORMULATIONS, POLYNOMIAL_LIBRARIES
+from ._common import UserError, choice_option, load_cli_robot, robot_options, robot_options_given
 
 
 def _check_certificate(path: str, as_json: bool) -> int:
@@ -42,32 +42,35 @@ def _check_certificate(path: str, as_json: bool) -> int:
 @click.option(
     "--dof", type=int, metavar="N", help="Joints of the general chain (all revolute unless --joints)."
 )
-@click.option("--joints", metavar="LETTERS", help="Joint types of the general chain, e.g. RRPR.")
-@click.option("--robot", metavar="NAME|FILE", help="A concrete robot instead: built-in name or robot file.")
 @click.option(
+    "--joints",
+    metavar="LETTERS",
+    help="Joint types of the general chain: R (revolute), P (prismatic), H (helical), e.g. RRPR.",
+)
+@click.option("--robot", metavar="NAME|FILE", help="A concrete robot instead: built-in name or robot file.")
+@choice_option(
     "--engine",
-    type=click.Choice(ENGINES),
+    choices=ENGINES,
     default="auto",
-    show_default=True,
     help="Exact polynomial identities (symbolic), or random points of prime fields (exact; fast for "
     "large N). auto: symbolic for a general chain; for --robot the general theorem for its joint types "
     "plus exact evaluation on its own numbers (seconds; symbolic on a robot can take GB).",
 )
-@click.option(
+@choice_option(
     "--formulation",
-    type=click.Choice(FORMULATIONS),
+    choices=FORMULATIONS,
     default="world",
-    show_default=True,
     help="Trig-free world-frame variables, or the paper's symbolic DH rows (small N).",
 )
-@click.option(
+@choice_option(
+    "--polynomials",
     "--backend",
-    type=click.Choice(BACKENDS),
+    "polynomials",
+    choices=POLYNOMIAL_LIBRARIES,
     default="flint",
-    show_default=True,
-    help="Polynomial arithmetic of the symbolic engine.",
+    help="Polynomial library of the symbolic engine (--backend: its old name, still accepted).",
 )
-@click.option("--planar", is_flag=True, help="The degenerate planar chain (all revolute axes parallel).")
+@click.option("--planar", is_flag=True, help="The degenerate planar chain (all turning axes parallel).")
 @click.option("--variants", metavar="LIST", help="Only these variants, e.g. 0001,1110,christoffel.")
 @click.option("--trials", type=int, default=2, show_default=True, help="Random points (exact engine).")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random points.")
@@ -92,7 +95,7 @@ def verify(
     robot,
     engine,
     formulation,
-    backend,
+    polynomials,
     planar,
     variants,
     trials,
@@ -149,7 +152,7 @@ def verify(
             robot=model,
             engine=engine,
             formulation=formulation,
-            backend=backend,
+            polynomials=polynomials,
             planar=planar,
             variants=[v.strip() for v in variants.split(",")] if variants is not None else None,
             trials=trials,

@@ -12,8 +12,9 @@ type.  The body is CSE'd and printed once, whatever N; the numbers live in a tab
 
 An entry that is the same 0, 1 or -1 for every link (a standard-DH rotation's structural zeros, an
 absent rotor) is that number in the body rather than a table entry, so the body keeps the sparsity
-the chain has.  A chain with prismatic and revolute joints gets one body per joint kind, chosen by
-a per-link kind table.
+the chain has.  A chain of several joint kinds (:mod:`symne.joints`: revolute, prismatic, helical)
+gets one body per kind, chosen by a per-link kind table; the body reads the kind's motion subspace
+``(spin, slide)`` as the recursion does (a helical joint's pitch is a table entry).
 
 The matrices that take N sweeps (``C*``, the Christoffel ``C``, ``M``) share what does not depend on
 the column: one pass computes every link's rotation (and, for ``C``, its angular velocity ``w``);
@@ -35,6 +36,7 @@ import symengine as se
 
 from ..algebra import dot, matvec
 from ..dual import Dual, eps_part, lift_joints, real_part
+from ..joints import KINDS
 from ..link_terms import JointConstants, chain_constants, link_terms
 from ..model import Robot
 from ..recursion import LinkTerms, backward_step, forward_step, variant_pairs
@@ -47,7 +49,7 @@ from .terms import exact_constant
 LOOPED_FROM_DOF = 8
 #: ... and the routines that take N sweeps from this many joints on, in a dense chain.
 LOOPED_MATRICES_FROM_DOF = 6
-#: A chain is dense when its links have on average at least this many of their 44 constants other
+#: A chain is dense when its links have on average at least this many of their 45 constants other
 #: than 0 and +-1 (a dense 7-joint URDF arm: 43; a random DH chain: 30; the LWR-III's DH table: 5).
 #: Unrolled code folds the trivial constants and the rest into the arithmetic; a loop cannot.
 DENSE_CONSTANTS = 20
@@ -56,6 +58,10 @@ MATRICES = frozenset(
     {"mass_matrix", "coriolis_matrix_ne", "coriolis_matrix_christoffel", "coriolis_transpose_qd_sweeps"}
 )
 REPRESENTATIONS = ("auto", "unrolled", "looped")
+#: A joint kind's number in the per-link kind table: its place in :data:`symne.joints.KINDS`.
+KIND_LIST = tuple(KINDS.values())
+KIND_CODES = {k.name: code for code, k in enumerate(KIND_LIST)}
+_KIND_LEGEND = ", ".join(f"{code} {k.name}" for code, k in enumerate(KIND_LIST))
 
 
 def looped_names(choice: str, robot: Robot, christoffel: str = "recursion") -> frozenset:
@@ -116,14 +122,16 @@ def _entries(jc: JointConstants):
     for r, c in _INERTIA:
         yield "inertia", (r, c), float(jc.inertia[r][c])
     yield "rotor", (), float(jc.rotor)
+    # A pitched (helical) joint's slide per radian; 0 elsewhere, so chains without one fold it away.
+    yield "pitch", (), float(jc.slide) if jc.kind.pitched else 0.0
 
 
 class Tables:
     """The per-link constants of a chain: which entries vary (a table column each), and their values.
 
     ``columns`` names the entries that are table columns; an entry equal to the same 0, 1 or -1 on
-    every link is folded into the body as that number.  ``kinds`` is each link's joint kind
-    (0 revolute, 1 prismatic).
+    every link is folded into the body as that number.  ``kinds`` is each link's joint kind as its
+    index in :data:`symne.joints.KINDS` (0 revolute, 1 prismatic, 2 helical).
     """
 
     def __init__(self, robot: Robot):
@@ -142,11 +150,12 @@ class Tables:
                 self.columns.append(key)
         col = {key: c for c, key in enumerate(self.columns)}
         self.values = [[row[self.keys.index(key)][2] for key in self.columns] for row in per_link]
-        self.kinds = [1 if jc.prismatic else 0 for jc in constants]
+        self.kinds = [KIND_CODES[jc.kind.name] for jc in constants]
         self._col = col
 
-    def symbolic(self, prismatic: bool) -> JointConstants:
-        """A joint whose constants are the table's symbols ``T<column>`` (or the folded numbers)."""
+    def symbolic(self, kind: int) -> JointConstants:
+        """A joint of kind ``kind`` whose constants are the table's symbols ``T<column>`` (or the folded
+        numbers); its ``(spin, slide)`` are the kind's recursion weights, the pitch a table entry."""
 
         def entry(name, index):
             key = (name, index)
@@ -160,8 +169,12 @@ class Tables:
         inertia = [[None] * 3 for _ in range(3)]
         for r, c in _INERTIA:
             inertia[r][c] = inertia[c][r] = entry("inertia", (r, c))
+        joint_kind = KIND_LIST[kind]
+        spin, slide = joint_kind.weights(entry("pitch", ()))
         return JointConstants(
-            prismatic=prismatic,
+            kind=joint_kind,
+            spin=spin,
+            slide=slide,
             r_const=mat("r_const"),
             r_cos=mat("r_cos"),
             r_sin=mat("r_sin"),
@@ -280,16 +293,20 @@ class _Link:
     def __init__(self, tables: Tables, kind: int, dual_velocity=None):
         self.kind = kind
         self.q, self.c, self.s = se.Symbol("qi"), se.Symbol("ci"), se.Symbol("si")
-        jc = tables.symbolic(prismatic=kind == 1)
+        jc = tables.symbolic(kind)
+        self.joint_kind = jc.kind
         q, c, s = [self.q], [self.c], [self.s]
         if dual_velocity is not None:
             q, c, s = lift_joints(q, c, s, [dual_velocity])
         self.terms = link_terms((jc,), q, c, s, convert=_identity)[0]
 
     def joint_loads(self):
-        if self.kind == 1:
-            return [("qi", ("q", "i"))]
-        return [("ci", ("cos", "i")), ("si", ("sin", "i"))]
+        loads = []
+        if self.joint_kind.turns:
+            loads += [("ci", ("cos", "i")), ("si", ("sin", "i"))]
+        if self.joint_kind.slides:
+            loads.append(("qi", ("q", "i")))
+        return loads
 
     def with_rotation(self, rotation):
         return dataclasses.replace(self.terms, rotation=rotation)
@@ -406,13 +423,14 @@ _WORLD = {"axis": 3, "to_next": 3, "next_to_com": 3, "to_com": 3, "inertia": 6}
 
 def _world_link(kind: int, tables: Tables) -> LinkTerms:
     """The generic link in the common frame: its vectors and inertia loaded from the column pass."""
-    jc = tables.symbolic(prismatic=kind == 1)
+    jc = tables.symbolic(kind)
     sym = {name: [se.Symbol(f"L{name}{k}") for k in range(width)] for name, width in _WORLD.items()}
     a, b, c, d, e, f = sym["inertia"]
     return LinkTerms(
         rotation=None,  # every link in one frame: the recursion's common-frame formulation
         axis=tuple(sym["axis"]),
-        prismatic=kind == 1,
+        spin=jc.spin,
+        slide=jc.slide,
         to_next=tuple(sym["to_next"]),
         next_to_com=tuple(sym["next_to_com"]),
         to_com=tuple(sym["to_com"]),
@@ -1059,7 +1077,7 @@ class _Emit:
             lines.append("};")
             if self.mixed:
                 kinds = ", ".join(str(k) for k in t.kinds)
-                lines.append("/* Joint kind per link: 0 revolute, 1 prismatic. */")
+                lines.append(f"/* Joint kind per link: {_KIND_LEGEND}. */")
                 lines.append(f"static const unsigned char {self.prefix}_KIND[{t.n}] = {{{kinds}}};")
         else:
             lines.append("# Per-link constants of the looped representation (see symne/codegen/looped.py):")
@@ -1071,7 +1089,7 @@ class _Emit:
                 )
             lines.append(")")
             if self.mixed:
-                lines.append("# Joint kind per link: 0 revolute, 1 prismatic.")
+                lines.append(f"# Joint kind per link: {_KIND_LEGEND}.")
                 lines.append(f"_KIND = ({', '.join(str(k) for k in t.kinds)},)")
         for k in kernels:
             lines.append("")

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..joints import KINDS
 from ..model import (
     DEFAULT_GRAVITY,
     Inertia,
@@ -41,12 +42,13 @@ from ..model import (
     as_rotation,
     validate_link,
 )
-from ..transforms import matrix_rpy, rpy_matrix, skew
+from ..transforms import matmul, matrix_rpy, rpy_matrix
 from .rigid_bodies import Body, lump
 
 __all__ = ["Inertial", "TreeJoint", "Tree", "serial_chain", "MOVING"]
 
-MOVING = ("revolute", "prismatic")
+#: Joint types a tree can hold that move (symne's kinds; the readers map their formats' types to them).
+MOVING = tuple(KINDS)
 
 
 @dataclass
@@ -67,8 +69,9 @@ class Inertial:
 class TreeJoint:
     """A joint of the tree: parent link frame to joint frame, then a motion along ``axis``.
 
-    ``type`` is ``"revolute"``, ``"prismatic"``, ``"fixed"`` or a kind symne
-    does not model (the message for it is in :attr:`Tree.unsupported`).
+    ``type`` is a symne joint kind's name (:data:`symne.joints.KINDS`),
+    ``"fixed"`` or a kind symne does not model (the message for it is in
+    :attr:`Tree.unsupported`).
     ``rpy`` is the rotation as the file wrote it, when it did.
     """
 
@@ -110,28 +113,20 @@ class _Frame:
         self.translation = np.zeros(3) if translation is None else translation
 
     def then(self, rotation, translation) -> _Frame:
-        return _Frame(self.rotation @ rotation, self.translation + self.rotation @ np.asarray(translation))
+        return _Frame(matmul(self.rotation, rotation), self.translation + matmul(self.rotation, translation))
 
 
 def _motion(joint: TreeJoint, value: float):
     """The joint's own motion at position ``value``: (rotation, translation) in the joint frame."""
     if joint.type not in MOVING:  # fixed, or a floating/planar joint at its neutral position
         return np.eye(3), np.zeros(3)
-    axis = np.asarray(joint.axis, dtype=float)
-    norm = np.linalg.norm(axis)
-    if norm == 0:  # no direction to move in (the model refuses it on the chain)
-        return np.eye(3), np.zeros(3)
-    axis = axis / norm
-    if joint.type == "prismatic":
-        return np.eye(3), value * axis
-    k = skew(axis)
-    return np.eye(3) + math.sin(value) * k + (1.0 - math.cos(value)) * (k @ k), np.zeros(3)
+    return KINDS[joint.type].motion(joint.axis, value)
 
 
 def _placement(joint: TreeJoint, value: float):
     """Parent link frame to child link frame with the joint at ``value``."""
     r, p = _motion(joint, value)
-    return joint.rotation @ r, np.asarray(joint.xyz, dtype=float) + joint.rotation @ p
+    return matmul(joint.rotation, r), np.asarray(joint.xyz, dtype=float) + matmul(joint.rotation, p)
 
 
 def _tree_structure(tree: Tree):
@@ -182,7 +177,7 @@ def _check_lock(tree: Tree, lock) -> dict[str, float]:
         joint = tree.joints[name]
         if joint.type not in MOVING:
             raise tree.fail(
-                "lock", f"joint {name!r} is {joint.type}: only revolute and prismatic joints lock"
+                "lock", f"joint {name!r} is {joint.type}: only moving joints ({', '.join(MOVING)}) lock"
             )
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise tree.fail("lock", f"joint {name!r}: expected a finite position, got {value!r}")
@@ -370,10 +365,10 @@ def _base_gravity(tree, root, base, parent_joint, locked, gravity):
     g = np.asarray(tree.gravity if gravity is None else gravity, dtype=float)
     rotation = np.eye(3)
     for joint in _path(root, base, parent_joint):
-        rotation = rotation @ _placement(joint, locked.get(joint.name, 0.0))[0]
+        rotation = matmul(rotation, _placement(joint, locked.get(joint.name, 0.0))[0])
     if np.array_equal(rotation, np.eye(3)):
         return tuple(float(x) for x in g)
-    return tuple(float(x) for x in rotation.T @ g)
+    return tuple(float(x) for x in matmul(rotation.T, g))
 
 
 def _exact_rpy(rotation: np.ndarray):
@@ -418,11 +413,11 @@ def _body_link(tree: Tree, joint: TreeJoint, parts) -> Link:
         link, inertial, frame = parts[0]
         if frame.exact:  # the chain link itself: keep the file's numbers as written
             return _own_link(inertial, name)
-        rpy, rotation = _exact_rpy(frame.rotation @ inertial.rotation)
+        rpy, rotation = _exact_rpy(matmul(frame.rotation, inertial.rotation))
         return Link(
             name=name,
             mass=inertial.mass,
-            com=tuple(float(x) for x in frame.rotation @ np.asarray(inertial.com) + frame.translation),
+            com=tuple(float(x) for x in matmul(frame.rotation, inertial.com) + frame.translation),
             inertia=inertial.inertia,
             inertia_rpy=rpy,
             inertia_rotation=rotation,
@@ -432,7 +427,7 @@ def _body_link(tree: Tree, joint: TreeJoint, parts) -> Link:
         own = Body(
             mass=inertial.mass,
             com=np.asarray(inertial.com, dtype=float),
-            inertia=inertial.rotation @ inertial.inertia.matrix() @ inertial.rotation.T,
+            inertia=matmul(matmul(inertial.rotation, inertial.inertia.matrix()), inertial.rotation.T),
         )
         bodies.append(own.moved(frame.rotation, frame.translation))
     total = lump(bodies)
