@@ -25,6 +25,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -69,13 +70,41 @@ def say(text: str) -> None:
     print(f"[{time.strftime('%H:%M:%S')}] {text}", file=sys.stderr, flush=True)
 
 
-def codegen(robot_arg: str, out: Path, representation: str) -> float:
-    """``symne codegen`` in a fresh process (imports included, as a user runs it): wall seconds."""
+def _child_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def codegen(robot_arg: str, out: Path, representation: str) -> tuple[float, float]:
+    """``symne codegen`` in a fresh process (imports included, as a user runs it): wall and CPU seconds.
+
+    The CPU time is the process's own: on a shared machine the wall time also counts the other jobs.
+    """
     cmd = [sys.executable, "-m", "symne", "codegen", robot_arg, "--out", str(out), "-q"]
     cmd += ["--representation", representation]
-    start = time.perf_counter()
+    cpu, start = _child_cpu(), time.perf_counter()
     subprocess.run(cmd, check=True, cwd=ROOT, capture_output=True, text=True)
-    return time.perf_counter() - start
+    return time.perf_counter() - start, _child_cpu() - cpu
+
+
+def c_loop(out: Path, n: int, work: Path) -> dict:
+    """Each term in a C loop (``symne.bench.c_loop``: ``-O2``, separate translation units), ns per call."""
+    from symne.bench.c_loop import CLoopCase, CLoopUnavailableError, run_c_loop
+    from symne.bench.cases import State
+    from symne.bench.timing import TimingOptions
+
+    source, header = next(out.glob("*_dynamics.c")), next(out.glob("*_dynamics.h"))
+    prefix = source.stem[: -len("_dynamics")]
+    size = {"coriolis_matrix_christoffel": n * n, "coriolis_matrix_ne": n * n}
+    cases = [CLoopCase(t, f"{prefix}_{t}", args, size.get(t, n)) for t, (_, args) in TERMS.items()]
+    state = State.random(n, seed=1)
+    try:
+        got = run_c_loop(
+            cases, source, header, work, state, [state], TimingOptions(repeat=5, min_time=0.05), n
+        )
+    except CLoopUnavailableError as exc:
+        return {"note": str(exc)}
+    return {t: got[t].timing.best * 1e9 for t in TERMS}
 
 
 def pinocchio_routes(robot):
@@ -155,7 +184,7 @@ def measure_robot(label, robot, robot_arg, folder: Path, representations, rounds
             continue
         out = folder / f"{label}_{rep}"
         say(f"{label} (N = {n}): symne codegen --representation {rep}")
-        seconds = codegen(robot_arg, out, rep)
+        seconds, cpu = codegen(robot_arg, out, rep)
         source = next(out.glob("*_dynamics.c"))
         os.environ["SYMNE_BUILD_DIR"] = str(folder / f"build_{label}_{rep}")
         say(f"{label}: first build of the C backend ({source.stat().st_size / 1000:.0f} kB)")
@@ -165,6 +194,7 @@ def measure_robot(label, robot, robot_arg, folder: Path, representations, rounds
         package = sys.modules[f"_bench_scaling_{label}_{rep}"]
         record["representations"][rep] = {
             "codegen_seconds": seconds,
+            "codegen_cpu_seconds": cpu,
             "c_source_bytes": source.stat().st_size,
             "c_first_build_seconds": build,
             "looped": sorted(looped_names(rep, robot)),
@@ -185,6 +215,8 @@ def measure_robot(label, robot, robot_arg, folder: Path, representations, rounds
                 scale = max(1.0, float(np.abs(want).max()))
                 assert float(np.abs(got - want).max()) < 1e-9 * scale, (label, rep, term)
             cases[(rep, term)] = (fn, a)
+        say(f"{label}: C loop")
+        record["representations"][rep]["c_loop_ns"] = c_loop(out, n, folder / f"loop_{label}_{rep}")
     if pin_routes is not None:
         for term, (_, args) in TERMS.items():
             name, fn = pin_routes[term]
@@ -206,7 +238,8 @@ def _verdict(key, n, value):
 def table(result: dict) -> str:
     m = result["machine"]
     lines = [
-        f"issue 10, Scale: one run on {m['cpu']} ({m['cores']} cores, shared), {result['date']}",
+        f"issue 10, Scale: one run on {m['machine']}, {m['cores']} CPUs ({m['cpu']}), {result['date']}; "
+        f"load average {result['load_average']:.1f} at the start (the machine is shared)",
         f"Python {m['versions'].get('python')}, NumPy {m['versions'].get('numpy')}, "
         f"Pinocchio {m['versions'].get('pinocchio', 'absent')}; C backend built by cffi with -O2.",
         "Calls from Python, one state per call: best of the interleaved rounds; "
@@ -219,8 +252,10 @@ def table(result: dict) -> str:
             looped = "all" if len(d["looped"]) >= 12 else (", ".join(d["looped"]) or "none")
             lines += [
                 f"  --representation {rep} (routines in loops: {looped})",
-                f"    symne codegen              {d['codegen_seconds']:7.1f} s"
-                + _verdict("codegen_seconds", n, d["codegen_seconds"]),
+                f"    symne codegen              {d['codegen_seconds']:7.1f} s wall"
+                + _verdict("codegen_seconds", n, d["codegen_seconds"])
+                + f"; {d['codegen_cpu_seconds']:.1f} s CPU"
+                + _verdict("codegen_seconds", n, d["codegen_cpu_seconds"]),
                 f"    C source                   {d['c_source_bytes'] / 1000:7.0f} kB"
                 + _verdict("c_source_bytes", n, d["c_source_bytes"]),
                 f"    first build of C backend   {d['c_first_build_seconds']:7.1f} s"
@@ -238,6 +273,14 @@ def table(result: dict) -> str:
             if pin:
                 row += "".join(f"{pin / best[f'{rep}/{term}']:10.2f}x" for rep in reps)
             lines.append(row)
+        lines += [
+            "",
+            "  C loop (ns per call; no Python)",
+            f"  {'term':<32}" + "".join(f"{rep:>10}" for rep in reps),
+        ]
+        for term, (label, _) in TERMS.items():
+            cells = [r["representations"][rep]["c_loop_ns"].get(term) for rep in reps]
+            lines.append(f"  {label:<32}" + "".join(f"{c:10.0f}" if c else f"{'-':>10}" for c in cells))
         if "pinocchio_calls" in r:
             lines.append(
                 "  Pinocchio calls: "
@@ -260,6 +303,7 @@ def main() -> int:
         "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
         "symne": symne.__version__,
         "representations": reps,
+        "load_average": os.getloadavg()[0],
         "robots": [],
     }
     with tempfile.TemporaryDirectory() as tmp:
