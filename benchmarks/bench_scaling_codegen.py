@@ -39,6 +39,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 import symne  # noqa: E402
+from symne import cbuild  # noqa: E402
 from symne.bench.chains import random_dh_robot  # noqa: E402
 from symne.bench.runner import machine_info  # noqa: E402
 from symne.codegen import import_package  # noqa: E402
@@ -241,7 +242,8 @@ def table(result: dict) -> str:
         f"issue 10, Scale: one run on {m['machine']}, {m['cores']} CPUs ({m['cpu']}), {result['date']}; "
         f"load average {result['load_average']:.1f} at the start (the machine is shared)",
         f"Python {m['versions'].get('python')}, NumPy {m['versions'].get('numpy')}, "
-        f"Pinocchio {m['versions'].get('pinocchio', 'absent')}; C backend built by cffi with -O2.",
+        f"Pinocchio {m['versions'].get('pinocchio', 'absent')}; C backend built by cffi with "
+        f"`{' '.join(result['package_build'])}`, C loop with `{' '.join(result['timing_harness'])}`.",
         "Calls from Python, one state per call: best of the interleaved rounds; "
         "ratio = Pinocchio's time / symne's (above 1: symne faster).",
     ]
@@ -296,7 +298,12 @@ def main() -> int:
     parser.add_argument("--rounds", type=int, default=15, help="interleaved timing rounds (default 15)")
     parser.add_argument("--min-time", type=float, default=0.02, help="seconds per case per round")
     parser.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "scaling-codegen"))
+    parser.add_argument("--table", action="store_true", help="only rewrite <out>.txt from <out>.json")
     args = parser.parse_args()
+    out = Path(args.out)
+    if args.table:
+        out.with_suffix(".txt").write_text(table(json.loads(out.with_suffix(".json").read_text())))
+        return 0
     reps = [r.strip() for r in args.representations.split(",") if r.strip()]
     result = {
         "machine": machine_info(),
@@ -304,6 +311,8 @@ def main() -> int:
         "symne": symne.__version__,
         "representations": reps,
         "load_average": os.getloadavg()[0],
+        "package_build": list(cbuild.PACKAGE_BUILD),
+        "timing_harness": list(cbuild.TIMING_HARNESS),
         "robots": [],
     }
     with tempfile.TemporaryDirectory() as tmp:
@@ -316,7 +325,6 @@ def main() -> int:
             robots.append((f"random{d}", symne.load_robot(str(path)), str(path)))
         for label, robot, arg in robots:
             result["robots"].append(measure_robot(label, robot, arg, tmp, reps, args.rounds, args.min_time))
-    out = Path(args.out)
     out.with_suffix(".json").write_text(json.dumps(result, indent=2) + "\n")
     text = table(result)
     out.with_suffix(".txt").write_text(text)
