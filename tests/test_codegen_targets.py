@@ -162,6 +162,24 @@ def test_a_package_of_chosen_routines_holds_them_and_what_they_call(tmp_path):
     assert not (tmp_path / "q").exists()
 
 
+def test_looped_routines_print_for_the_built_in_targets_only(toy, tmp_path):
+    """A looped routine arrives printed for numpy and c; a registered target that cannot print it says so."""
+    with pytest.raises(symne.SymneError, match="target 'toy': mass_matrix is in the looped representation"):
+        render_files("planar2r", targets="toy", routines=["mass_matrix"], representation="looped")
+    out = generate_package(
+        "planar2r",
+        tmp_path / "p",
+        targets="numpy",
+        routines=["coriolis_vector_christoffel"],
+        representation="looped",
+    )
+    package = import_package(out, "_looped_chosen_routines")
+    assert package.FUNCTIONS == ("coriolis_vector", "coriolis_vector_christoffel")
+    robot, q, qd = symne.load_robot("planar2r"), np.array([0.3, -1.1]), np.array([0.7, 0.2])
+    want = symne.coriolis_vector(robot, q, qd)
+    assert np.allclose(package.numpy_backend.coriolis_vector_christoffel(q, qd), want, rtol=1e-12, atol=1e-12)
+
+
 def test_targets_may_be_chosen_from_the_derived_routines(tmp_path):
     seen = []
 

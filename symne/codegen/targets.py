@@ -31,6 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .. import cbuild
+from ..errors import ArgumentError
 from . import observer_step
 from .c_parts import c_parts
 from .printers import C_SLOT, NUMPY_SLOT, BatchNumPyPrinter, CPrinter, slots
@@ -76,7 +77,7 @@ class Target:
         built-in targets only: ``routine.body[name]``.
         """
         if routine.body is not None and self.name not in routine.body:
-            raise ValueError(
+            raise ArgumentError(
                 f"target {self.name!r}: {routine.name} is in the looped representation, which only "
                 f"{' and '.join(routine.body)} print; generate with representation='unrolled'"
             )
