@@ -10,6 +10,9 @@ One run measures, on this machine:
   in a C loop, and Pinocchio's ``computeCoriolisMatrix`` from Python (Pinocchio's C++ cannot be timed from
   here without a C++ harness).
 
+Code generation as N grows (every Coriolis term against Pinocchio at N = 7 to 30, the unrolled and looped
+representations, codegen time and C size) has its own home: ``benchmarks/bench_scaling_codegen.py``.
+
 ``python benchmarks/bench_christoffel.py [--dofs 7,12] [--out benchmarks/results/christoffel]`` writes
 ``<out>.json`` and ``<out>.txt`` (the table, naming the machine).  Ratios are from one run on a shared
 machine: quote them as such.
