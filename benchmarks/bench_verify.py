@@ -14,8 +14,12 @@ Series:
 * exact engine (prime fields), ``N`` up to 200 and beyond;
 * concrete robots (lwr3, puma560), both engines.
 
-``python benchmarks/bench_verify.py [--budget 60] [--write-docs]``;
-``--write-docs`` replaces the results section of ``docs/verify.md``.
+``python benchmarks/bench_verify.py [--budget 60] [--out FILE] [--write-docs]``;
+``--out`` writes the table, with the machine and its load average at the start
+and the end of the run, to FILE (``benchmarks/results/verify.txt`` is the
+committed run the docs quote); ``--write-docs`` replaces the results section of
+``docs/verify.md`` with the same table (with ``--from FILE``: the table of an
+earlier ``--out`` file, without running anything).
 ``--case JSON`` runs one case (used by the driver).
 """
 
@@ -94,43 +98,83 @@ def _row(label: str, n, result: dict) -> str:
     return f"| {label} | {n} | {result['wall']:.2f} | {result['cpu']:.2f} | {result['peak_mib']:.0f} | {ok} |"
 
 
+def write_docs(text: str) -> None:
+    """Replace the results section of docs/verify.md, marked with its source (docs/testing.md, "Figures")."""
+    doc = DOCS.read_text()
+    start, end = doc.index(BEGIN) + len(BEGIN), doc.index(END)
+    marker = "<!-- figures: benchmarks/results/verify.txt -->"
+    DOCS.write_text(doc[:start] + "\n" + marker + "\n" + text + "\n" + doc[end:])
+    print(f"wrote {DOCS}")
+
+
+def cpu_model() -> str:
+    from symne.bench.runner import machine_info
+
+    return machine_info()["cpu"]
+
+
+def _load(averages: tuple[float, float, float]) -> str:
+    return " / ".join(f"{a:.2f}" for a in averages)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--case", help=argparse.SUPPRESS)
     parser.add_argument("--budget", type=float, default=60.0, help="Seconds per case before a series stops.")
+    parser.add_argument("--out", type=Path, help="Also write the table, machine and load to this file.")
     parser.add_argument("--write-docs", action="store_true", help="Write the table into docs/verify.md.")
+    parser.add_argument("--from", dest="source", type=Path, help="With --write-docs: the table of this file.")
     args = parser.parse_args(argv)
     if args.case:
         print(json.dumps(run_case(json.loads(args.case))))
         return 0
+    if args.source:
+        if not args.write_docs:
+            parser.error("--from goes with --write-docs")
+        write_docs(args.source.read_text().split("\n", 1)[1].rstrip("\n"))
+        return 0
 
-    lines = [
-        f"Measured {time.strftime('%Y-%m-%d')} on {platform.machine()}, {os.cpu_count()} cores "
-        f"(shared with other work: CPU time is the steadier number), Python {platform.python_version()}; "
-        "each case in a fresh process, one job.  Peak = peak resident memory of that process "
-        "(about 45-80 MiB of it is Python, NumPy, SymPy and python-flint themselves).  A series stops after "
-        f"the first case over {args.budget:.0f} s; `> budget` is a case stopped at {3 * args.budget:.0f} s.",
-        "",
-        "| engine, formulation | N | wall s | CPU s | peak MiB | skew-consistent |",
-        "|---|---|---|---|---|---|",
-    ]
+    load_start = os.getloadavg()
+    rows, baselines = [], []
+
+    def record(label: str, n, result: dict) -> None:
+        rows.append(_row(label, n, result))
+        if "baseline_mib" in result:
+            baselines.append(result["baseline_mib"])
+        print(rows[-1], flush=True)
+
     for label, options, sizes in SERIES:
         for n in sizes:
             result = measure({"dof": n, **options}, timeout=args.budget * 3)
-            lines.append(_row(label, n, result))
-            print(lines[-1], flush=True)
+            record(label, n, result)
             if result.get("timeout") or result.get("wall", 0) > args.budget:
                 break
     for name, engine in ROBOTS:
         result = measure({"robot": name, "engine": engine}, timeout=args.budget * 3)
-        lines.append(_row(f"{engine}, robot {name}", "", result))
-        print(lines[-1], flush=True)
+        record(f"{engine}, robot {name}", "", result)
+    load_end = os.getloadavg()
+    base = f"{min(baselines):.0f}-{max(baselines):.0f} MiB" if baselines else "unknown"
+    cpu = cpu_model()
+    lines = [
+        f"Measured {time.strftime('%Y-%m-%d')} on {cpu}, {platform.machine()}, {os.cpu_count()} cores "
+        f"(shared with other work: CPU time is the steadier number), Python {platform.python_version()}; "
+        f"load average (1, 5, 15 min) {_load(load_start)} at the start, {_load(load_end)} at the end; "
+        "each case in a fresh process, one job.  Peak = peak resident memory of that process "
+        f"({base} of it is there before the case starts: Python, NumPy and symne, before SymPy and "
+        "python-flint are imported).  "
+        f"A series stops after the first case over {args.budget:.0f} s; "
+        f"`> budget` is a case stopped at {3 * args.budget:.0f} s.",
+        "",
+        "| engine, formulation | N | wall s | CPU s | peak MiB | skew-consistent |",
+        "|---|---|---|---|---|---|",
+        *rows,
+    ]
     text = "\n".join(lines)
+    if args.out:
+        args.out.write_text(f"python benchmarks/bench_verify.py --budget {args.budget:g}\n{text}\n")
+        print(f"wrote {args.out}")
     if args.write_docs:
-        doc = DOCS.read_text()
-        start, end = doc.index(BEGIN) + len(BEGIN), doc.index(END)
-        DOCS.write_text(doc[:start] + "\n" + text + "\n" + doc[end:])
-        print(f"wrote {DOCS}")
+        write_docs(text)
     return 0
 
 
