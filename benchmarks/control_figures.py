@@ -40,7 +40,6 @@ import numpy as np
 import pinocchio as pin
 
 import symne
-from symne.bench.runner import machine_info
 from symne.control import MomentumObserver, PassivityController, simulate
 from symne.control.scenarios import Scenario, default_gains, default_trajectory, run_scenario
 from symne.interop.pinocchio import to_pinocchio
@@ -48,6 +47,7 @@ from symne.interop.pinocchio import to_pinocchio
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 from conftest import random_robot  # noqa: E402  (the tests' random spatial robots)
+from cpu_line import cpu_line  # noqa: E402  (benchmarks/cpu_line.py)
 
 ROBOT = symne.load_robot("lwr3")
 GAIN = 50.0  # the observer gain K_I of the tests and the CLI, 1/s
@@ -260,9 +260,8 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=Path, help="Also write the results to this file.")
     args = parser.parse_args(argv)
     load = os.getloadavg()
-    cpu = machine_info()["cpu"]
     lines = [
-        f"benchmarks/control_figures.py on {cpu} ({platform.machine()}, {os.cpu_count()} cores), "
+        f"benchmarks/control_figures.py on {cpu_line()}, "
         f"Python {platform.python_version()}, "
         f"NumPy {np.__version__}, Pinocchio {pin.__version__}; load average {load[0]:.2f} / {load[1]:.2f} / "
         f"{load[2]:.2f} at the start"
