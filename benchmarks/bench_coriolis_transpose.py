@@ -3,6 +3,10 @@
 Run from the project root::
 
     .venv/bin/python benchmarks/bench_coriolis_transpose.py [--states 100000] [--repeat 7] [--json]
+        [--out FILE]
+
+``--out`` also writes what is printed to FILE (``benchmarks/results/coriolis-transpose-lwr3.txt``
+is the run docs/benchmarks-core.md quotes).
 
 symne evaluates all states in one batched call of
 ``symne.coriolis_transpose_qd`` (both methods: ``"dual"``, the O(N) default,
@@ -18,6 +22,8 @@ symne's states per second at least 3 times Pinocchio's.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
 import os
 import platform
@@ -100,6 +106,7 @@ def main(argv=None) -> int:
     parser.add_argument("--repeat", type=int, default=7, help="timed runs per case; the median is kept (7)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
+    parser.add_argument("--out", help="also write the output to this file")
     args = parser.parse_args(argv)
     if args.states < 1 or args.repeat < 1:
         parser.error("--states and --repeat must be positive")
@@ -112,6 +119,7 @@ def main(argv=None) -> int:
         print("error: this benchmark needs Pinocchio: pip install pin", file=sys.stderr)
         return 2
 
+    load_start = list(os.getloadavg())
     robot = symne.load_robot(args.robot)
     q, qd = random_states(robot, args.states, args.seed)
     model = to_pinocchio(robot)
@@ -167,6 +175,7 @@ def main(argv=None) -> int:
             }
         )
     ratio = rows[1]["ratio_vs_pinocchio"]
+    load = os.getloadavg()
     report = {
         "robot": robot.name,
         "dof": robot.dof,
@@ -175,16 +184,24 @@ def main(argv=None) -> int:
         "statistic": "median of interleaved runs after one warm-up round",
         "pinocchio": pin.__version__,
         "machine": machine(),
+        "load_average_start": load_start,
+        "load_average_end": list(load),
         "cases": rows,
         "ratio": ratio,
         "cpu_ratio": rows[1]["cpu_ratio_vs_pinocchio"],
         "target_ratio": TARGET_RATIO,
         "target_met": ratio >= TARGET_RATIO,
     }
-    if args.json:
-        print(json.dumps(report, indent=2))
-    else:
-        print_table(report)
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        if args.json:
+            print(json.dumps(report, indent=2))
+        else:
+            print_table(report)
+    print(out.getvalue(), end="")
+    if args.out:
+        with open(args.out, "w") as f:
+            f.write(out.getvalue())
     return 0
 
 
@@ -197,6 +214,14 @@ def print_table(report: dict) -> None:
     print(
         f"machine: {m['machine']} {m['processor']}, {m['cpus']} CPUs; Python {m['python']}, "
         f"NumPy {m['numpy']}, Pinocchio {report['pinocchio']}"
+    )
+    start, end = report["load_average_start"], report["load_average_end"]
+    print(
+        "load average (1, 5, 15 min): "
+        + " / ".join(f"{x:.2f}" for x in start)
+        + " at the start, "
+        + " / ".join(f"{x:.2f}" for x in end)
+        + " at the end"
     )
     print()
     header = (
