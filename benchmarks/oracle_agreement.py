@@ -10,12 +10,15 @@ robots, the largest relative difference (max |a - b| / max |b|) of M, g, c,
 C^T qd, Mdot and the inverse dynamics between symne and: Pinocchio on a
 model assembled from the raw robot data (tests/reference_models.py), and the
 Lagrangian of the same raw data.  The tests hold these below 1e-10.
+Then the URDF arm of the tests (tests/data/arm_fixed_offsets.urdf) against
+Pinocchio's own URDF parser, at the ten states of
+tests/test_loaders.py::test_arm_with_fixed_offsets_matches_pinocchio.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
+import math
 import platform
 import sys
 from pathlib import Path
@@ -35,6 +38,9 @@ from reference_models import (  # noqa: E402
 )
 
 import symne  # noqa: E402
+
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from cpu_line import cpu_line  # noqa: E402  (benchmarks/cpu_line.py)
 
 QUANTITIES = ("M", "g", "c", "C^T qd", "Mdot", "tau")
 
@@ -77,7 +83,7 @@ def main() -> None:
                 if e > worst[oracle][k]:
                     worst[oracle][k], where[oracle, k] = e, label
     print(
-        f"symne against independent oracles on {platform.machine()}, {os.cpu_count()} cores, "
+        f"symne against independent oracles on {cpu_line()}, "
         f"Python {platform.python_version()}, numpy {np.__version__}, pinocchio {pinocchio.__version__}"
     )
     print(f"{args.robots} random spatial robots (2-7 joints) and lwr3, puma560, stanford; one state each")
@@ -88,6 +94,41 @@ def main() -> None:
             print(f"    {k:7s} {e:.1e}  ({where.get((oracle, k), '-')})")
     overall = max(max(e.values()) for e in worst.values())
     print(f"overall largest: {overall:.1e}")
+    urdf_arm()
+
+
+def urdf_arm() -> None:
+    """symne's URDF reader against ``pinocchio.buildModelFromUrdf`` on the tests' arm."""
+    path = ROOT / "tests" / "data" / "arm_fixed_offsets.urdf"
+    robot = symne.load_robot(str(path))
+    model = pinocchio.buildModelFromUrdf(str(path))
+    data = model.createData()
+    rng = np.random.default_rng(20240613)
+    worst = {"M": 0.0, "tau": 0.0, "g": 0.0}
+    for _ in range(10):
+        q = rng.uniform(-math.pi, math.pi, 5)
+        q[2] = rng.uniform(-0.2, 0.3)  # the prismatic joint
+        qd, qdd = rng.uniform(-2, 2, (2, 5))
+        # Pinocchio stores a continuous joint as (cos q, sin q).
+        qp = []
+        for joint, qi in zip(model.joints[1:], q, strict=True):
+            qp += [math.cos(qi), math.sin(qi)] if joint.nq == 2 else [qi]
+        qp = np.array(qp)
+        m_pin = pinocchio.crba(model, data, qp)
+        m_pin = np.triu(m_pin) + np.triu(m_pin, 1).T
+        errors = {
+            "M": rel_err(symne.mass_matrix(robot, q), m_pin),
+            "tau": rel_err(symne.rnea(robot, q, qd, qdd), pinocchio.rnea(model, data, qp, qd, qdd)),
+            "g": rel_err(
+                symne.gravity_torques(robot, q), pinocchio.computeGeneralizedGravity(model, data, qp)
+            ),
+        }
+        worst = {k: max(worst[k], e) for k, e in errors.items()}
+    print(
+        f"{path.relative_to(ROOT)} against pinocchio.buildModelFromUrdf, 10 states, "
+        "largest relative difference:"
+    )
+    print("  " + ", ".join(f"{k} {e:.1e}" for k, e in worst.items()))
 
 
 if __name__ == "__main__":
