@@ -9,6 +9,7 @@ guarantees, and :class:`~symne.compiled.dynamics.CompiledDynamics` for the metho
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 import tempfile
 import warnings
@@ -38,7 +39,14 @@ class CompileWarning(UserWarning):
 _LOADED: dict[tuple, CompiledDynamics] = {}
 
 
-def compile(robot, *, variant="0001", cache=True, fallback=True, target="c") -> CompiledDynamics:  # noqa: A001
+def compile(  # noqa: A001
+    robot: Robot | str | os.PathLike,
+    *,
+    variant: str | Variant = "0001",
+    cache: bool = True,
+    fallback: bool = True,
+    target: str = "c",
+) -> CompiledDynamics:
     """Compiled dynamics of ``robot``: the numeric API's functions as methods, at C speed.
 
     Parameters
@@ -67,7 +75,7 @@ def compile(robot, *, variant="0001", cache=True, fallback=True, target="c") -> 
         ``ne_star(q, qd, qd_a, qdd)``, ``passivity_torque(q, qd, qd_r, qdd_r)``: each takes one state,
         shape ``(N,)``, or a batch, ``(..., N)`` (one C call for the whole batch), checks its
         arguments as the numeric API does (a NaN or an infinity is refused), and returns its numbers.
-        ``backend`` says whether C or NumPy runs them.
+        ``target`` says whether C or NumPy runs them.
 
     Raises
     ------
