@@ -14,8 +14,15 @@ Measures
 
 and prints them beside each function's operation count after CSE.
 
-``python benchmarks/bench_codegen.py [--robot lwr3] [--raw] [--write-docs]``;
-``--write-docs`` replaces the results section of ``docs/codegen.md``.
+``python benchmarks/bench_codegen.py [--robot lwr3] [--raw] [--christoffel closed-form] [--out FILE]
+[--write-docs]``; ``--christoffel`` is passed to ``symne codegen`` (the
+``*_christoffel`` routines by the recursion, the default, or in closed form,
+the paper's comparison that docs/codegen.md quotes);
+``--out`` also writes the report to FILE with the CPU and the load average
+(``benchmarks/results/codegen-lwr3-raw.txt`` is the ``--raw`` run
+docs/codegen.md quotes); ``--write-docs`` replaces the results section of
+``docs/codegen.md``, each block under a marker naming FILE (docs/testing.md,
+"Figures").
 Timing numbers depend on the machine and its load; run on a quiet machine.
 """
 
@@ -37,7 +44,10 @@ from symne.bench.c_loop import CFLAGS, OVERHEAD, CLoopCase, CLoopUnavailableErro
 from symne.bench.timing import TimingOptions, measure
 from symne.codegen import CATALOGUE, generate_package, import_package
 from symne.codegen.render import identifier
-from symne.codegen.routines import OUTPUT_SHAPES
+from symne.codegen.routines import OUTPUT_SHAPES, catalogue
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from cpu_line import cpu_line  # noqa: E402  (benchmarks/cpu_line.py)
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs" / "codegen.md"
@@ -99,8 +109,8 @@ def python_calls(package, robot) -> dict:
     q, qd = rng.uniform(-2, 2, robot.dof), rng.uniform(-2, 2, robot.dof)
     c, nb = package.c_backend, package.numpy_backend
     rows = {
-        "C backend (cffi)": best_us(c.coriolis_transpose_qd, q, qd),
-        "NumPy backend": best_us(nb.coriolis_transpose_qd, q, qd),
+        "C target (`c_backend`, cffi)": best_us(c.coriolis_transpose_qd, q, qd),
+        "NumPy target (`numpy_backend`)": best_us(nb.coriolis_transpose_qd, q, qd),
         "symne numeric API (dual)": best_us(symne.coriolis_transpose_qd, robot, q, qd),
     }
     try:
@@ -122,7 +132,7 @@ def python_calls(package, robot) -> dict:
     return rows
 
 
-def interpreted(package, raw_package, robot) -> dict:
+def interpreted(package, raw_package, robot, christoffel: str) -> dict:
     """The paper's MATLAB setting, in an interpreted language: raw closed form vs NE*, one state, NumPy."""
     rng = np.random.default_rng(2)
     q, qd = rng.uniform(-2, 2, robot.dof), rng.uniform(-2, 2, robot.dof)
@@ -130,22 +140,25 @@ def interpreted(package, raw_package, robot) -> dict:
     assert np.allclose(
         raw_c(q, qd), package.numpy_backend.coriolis_matrix_christoffel(q, qd), rtol=1e-9, atol=1e-9
     )
+    route = "closed-form C" if christoffel == "closed-form" else "Christoffel C by the recursion"
     return {
-        "closed-form C, raw (no CSE)": best_us(raw_c, q, qd, repeats=3),
-        "closed-form C, CSE": best_us(package.numpy_backend.coriolis_matrix_christoffel, q, qd),
+        f"{route}, raw (no CSE)": best_us(raw_c, q, qd, repeats=3),
+        f"{route}, CSE": best_us(package.numpy_backend.coriolis_matrix_christoffel, q, qd),
         "NE* C*, unrolled N sweeps": best_us(package.numpy_backend.coriolis_matrix_ne, q, qd),
     }
 
 
 def report(args, codegen_s, raw_s, loop, calls, package, raw_rows=None) -> str:
     counts = package.OPERATION_COUNTS
+    routes = {spec.name: spec.route for spec in catalogue(args.christoffel)}
+    options = "" if args.christoffel == "recursion" else f" --christoffel {args.christoffel}"
     out = [
         f"Robot `{args.robot}` ({package.DOF} joints), symne {symne.__version__}, "
         f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
         f"C loop compiled with `{' '.join(CFLAGS)}` ({loop['seconds']:.1f} s to compile and run; "
         f"an empty function called the same way takes {loop['overhead_ns']:.1f} ns, included below).",
         "",
-        f"* `symne codegen {args.robot}`: {codegen_s:.1f} s (target: under 30 s)"
+        f"* `symne codegen {args.robot}{options}`: {codegen_s:.1f} s (target: under 30 s)"
         + (f"; with `--no-cse --target numpy`: {raw_s:.1f} s" if raw_s is not None else ""),
         "",
         "| function | route | operations after CSE | written out in full | C loop (ns/call) | target |",
@@ -157,14 +170,15 @@ def report(args, codegen_s, raw_s, loop, calls, package, raw_rows=None) -> str:
         ns = loop["ns"][spec.name]
         verdict = "" if target is None else f"< {target} ns: {'met' if ns < target else 'MISSED'}"
         out.append(
-            f"| `{spec.name}` | {spec.route} | {c['after_cse']} | {c['before_cse']} | {ns:.0f} | {verdict} |"
+            f"| `{spec.name}` | {routes[spec.name]} | {c['after_cse']} | {c['before_cse']} | {ns:.0f} "
+            f"| {verdict} |"
         )
     out += ["", "`C^T qd` called from Python, one state per call:", "", "| caller | us/call |", "|---|---:|"]
     out += [f"| {k} | {v:.2f} |" for k, v in calls.items()]
     if raw_rows:
         out += [
             "",
-            "Coriolis matrix from the NumPy backend, one state per call (interpreted, as in the paper):",
+            "Coriolis matrix from the NumPy target, one state per call (interpreted, as in the paper):",
             "",
             "| function | us/call |",
             "|---|---:|",
@@ -173,7 +187,9 @@ def report(args, codegen_s, raw_s, loop, calls, package, raw_rows=None) -> str:
     return "\n".join(out)
 
 
-def write_docs(text: str) -> None:
+def write_docs(text: str, source: str | None = None) -> None:
+    if source:
+        text = "\n\n".join(f"<!-- figures: {source} -->\n{block}" for block in text.split("\n\n"))
     doc = DOCS.read_text()
     if BEGIN not in doc or END not in doc:
         raise SystemExit(f"bench_codegen: {DOCS} has no {BEGIN} ... {END} section to replace")
@@ -186,30 +202,45 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--robot", default="lwr3")
     parser.add_argument("--raw", action="store_true", help="also time symne codegen --no-cse")
+    parser.add_argument("--christoffel", choices=("recursion", "closed-form"), default="recursion")
     parser.add_argument("--iterations", type=int, default=20000)
     parser.add_argument("--repeats", type=int, default=9)
+    parser.add_argument("--out", type=Path, help="also write the report, CPU and load average to this file")
     parser.add_argument("--write-docs", action="store_true", help=f"replace the results section of {DOCS}")
     args = parser.parse_args(argv)
+    load_start = os.getloadavg()
     robot = symne.load_robot(args.robot)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         os.environ.setdefault("SYMNE_BUILD_DIR", str(tmp / "build"))
         start = time.perf_counter()
-        path = generate_package(args.robot, tmp / "pkg")
+        path = generate_package(args.robot, tmp / "pkg", christoffel=args.christoffel)
         codegen_s = time.perf_counter() - start
         raw_s = raw_rows = None
         package = import_package(path, "_bench_codegen_pkg")
         if args.raw:
             start = time.perf_counter()
-            raw_path = generate_package(args.robot, tmp / "raw", targets=("numpy",), cse=False)
+            raw_path = generate_package(
+                args.robot, tmp / "raw", targets=("numpy",), cse=False, christoffel=args.christoffel
+            )
             raw_s = time.perf_counter() - start
-            raw_rows = interpreted(package, import_package(raw_path, "_bench_codegen_raw"), robot)
+            raw_rows = interpreted(
+                package, import_package(raw_path, "_bench_codegen_raw"), robot, args.christoffel
+            )
         loop = time_c_loop(package, path, identifier(robot.name), robot.dof, tmp, args)
         calls = python_calls(package, robot)
         text = report(args, codegen_s, raw_s, loop, calls, package, raw_rows)
     print(text)
+    source = None
+    if args.out:
+        load = [" / ".join(f"{x:.2f}" for x in a) for a in (load_start, os.getloadavg())]
+        args.out.write_text(
+            f"benchmarks/bench_codegen.py on {cpu_line()}\n\n{text}\n\n"
+            f"load average {load[0]} at the start, {load[1]} at the end\n"
+        )
+        source = args.out.resolve().relative_to(ROOT).as_posix()
     if args.write_docs:
-        write_docs(text)
+        write_docs(text, source)
     return 0
 
 
