@@ -13,18 +13,23 @@ import os
 import platform
 
 
-def cpu_line() -> str:
-    """``"AMD EPYC (family 26, model 2, AVX-512), x86_64, 2 cores"``; the bare processor name elsewhere."""
+def cpu_line(cpuinfo: str | None = None) -> str:
+    """``"AMD EPYC (family 26, model 2, AVX-512), x86_64, 2 cores"``; the bare processor name elsewhere.
+
+    ``cpuinfo`` is the text of ``/proc/cpuinfo`` (read when not given).
+    """
+    if cpuinfo is None:
+        try:
+            with open("/proc/cpuinfo", encoding="utf-8") as f:
+                cpuinfo = f.read()
+        except OSError:
+            cpuinfo = ""
     fields = {}
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if not line.strip():
-                    break  # the first processor's block is enough
-                key, _, value = line.partition(":")
-                fields[key.strip()] = value.strip()
-    except OSError:
-        pass
+    for line in cpuinfo.splitlines():
+        if not line.strip():
+            break  # the first processor's block is enough
+        key, _, value = line.partition(":")
+        fields[key.strip()] = value.strip()
     name = fields.get("model name") or platform.processor() or "unknown CPU"
     details = []
     if "cpu family" in fields:

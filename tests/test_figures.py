@@ -67,3 +67,20 @@ def test_figure_detection():
         path.unlink()
     assert found == ["2.44 us", "304 928 samples/s", "28.3x", "1.3e-12", "0.51 s"]
     assert figures.numbers("370 000-400 000 samples/s") == ["370000", "400000"]
+
+
+def test_the_results_headers_tell_the_two_epyc_machines_apart():
+    # benchmarks/cpu_line.py: "AMD EPYC" alone named two CPUs whose NumPy trigonometry differs.
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("cpu_line", figures.ROOT / "benchmarks" / "cpu_line.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    block = (
+        "model name\t: AMD EPYC\ncpu family\t: {family}\nmodel\t\t: {model}\nflags\t\t: fpu sse2 {flags}\n\n"
+    )
+    zen3 = module.cpu_line(block.format(family=25, model=1, flags="avx2") + "processor\t: 1\n")
+    zen5 = module.cpu_line(block.format(family=26, model=2, flags="avx2 avx512f avx512bw"))
+    assert zen3.startswith("AMD EPYC (family 25, model 1, no AVX-512), ")
+    assert zen5.startswith("AMD EPYC (family 26, model 2, AVX-512), ")
+    assert module.cpu_line("").endswith(" cores") and figures.MACHINE.search(module.cpu_line(""))
