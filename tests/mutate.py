@@ -127,8 +127,8 @@ MUTATIONS = [
         "inertia-transposed",
         "the inertia rotation transposed (R^T I R)",
         "symne/model.py",
-        "        return r @ self.inertia.matrix() @ r.T",
-        "        return r.T @ self.inertia.matrix() @ r",
+        "        return matmul(matmul(r, self.inertia.matrix()), r.T)",
+        "        return matmul(matmul(r.T, self.inertia.matrix()), r)",
         CORE,
     ),
     # Our own.
