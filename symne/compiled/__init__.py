@@ -136,9 +136,14 @@ def _entry(robot, variant, key, directory, temp):
 
 def _generate(robot, variant, targets) -> dict[str, str]:
     from ..codegen.render import PackageMeta, render_package
-    from . import routines
+    from . import routines, vector
 
-    return render_package(PackageMeta.of(robot, variant, True, targets), routines.derive(robot, variant))
+    meta = PackageMeta.of(robot, variant, True, targets)
+    derived = routines.derive(robot, variant)
+    files = render_package(meta, derived)
+    if "c" in targets:
+        vector.add_batch_kernels(files, meta.prefix, robot.dof, derived)
+    return files
 
 
 def _package(robot, variant, key, directory, temp):

@@ -10,6 +10,8 @@ through :func:`symne.dynamics.check_states`.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from ..dynamics import check_states, not_finite
@@ -37,6 +39,10 @@ class _CEngine:
     def function(self, name, batch=False):
         return getattr(self.lib, f"{self.c_prefix}_{name}{'_batch' if batch else ''}_checked")
 
+    def threaded_batch(self, name):
+        """The batch kernel ``(count, threads, args..., out)`` of symne.compiled.vector, or None."""
+        return getattr(self.lib, f"{self.c_prefix}_{name}_vbatch_checked", None)
+
 
 def _c_prefix(package) -> str:
     # The C symbols start with the robot's identifier, the stem of its header file.
@@ -63,10 +69,15 @@ class CompiledDynamics:
         The generated package in the cache.
     DOF, FINGERPRINT : int, str
         As in a generated package (the control code checks them).
+    threads : int
+        Threads a large batch is split over (C engine; default ``$SYMNE_THREADS``, else the CPUs this
+        process may run on).  A batch gets a thread per 2048 states at most; the numbers do not
+        depend on it.  Set it to 1 for a single-threaded call.
     """
 
     def __init__(self, robot, variant, package, path, reason=None):
         self.robot = robot
+        self.threads = default_threads()
         self.variant = Variant(variant)
         self.path = path
         self.reason = reason
@@ -92,6 +103,19 @@ class CompiledDynamics:
             call = self._calls[routine]
             call.__doc__ = getattr(type(self), method).__doc__
             setattr(self, method, call)
+
+    @property
+    def threads(self) -> int:
+        return self._threads[0]
+
+    @threads.setter
+    def threads(self, value) -> None:
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ArgumentError(f"threads: expected a whole number >= 1, got {value!r}")
+        # A one-item list the C calls read: set here, seen by every bound method at once.
+        if not hasattr(self, "_threads"):
+            self._threads = [1]
+        self._threads[0] = min(int(value), 1024)  # the C caps it lower still
 
     def __repr__(self) -> str:
         return f"<CompiledDynamics of {self.robot.name!r}, variant {self.variant}, backend {self.backend}>"
@@ -189,6 +213,19 @@ class CompiledDynamics:
         return self._calls["passivity_torque"](q, qd, qd_r, qdd_r)
 
 
+def default_threads() -> int:
+    """``$SYMNE_THREADS`` if set (a whole number >= 1), else the number of CPUs this process may use."""
+    text = os.environ.get("SYMNE_THREADS", "").strip()
+    if text:
+        if not text.isdigit() or int(text) < 1:
+            raise ArgumentError(f"SYMNE_THREADS: expected a whole number >= 1, got {text!r}")
+        return int(text)
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on every platform
+        return max(1, os.cpu_count() or 1)
+
+
 def _arguments(name) -> tuple[str, ...]:
     """The numeric API's names for a routine's arguments (used in the error messages)."""
     if name in ("mass_matrix", "gravity_torques"):
@@ -223,6 +260,13 @@ def _c_call(owner, name, arguments, shape):
     """The checked C function of routine ``name``, as a Python function of the numeric API's arguments."""
     engine, robot, n = owner._engine, owner.robot, owner.DOF
     single, batch = engine.function(name), engine.function(name, batch=True)
+    threaded = engine.threaded_batch(name)
+    if threaded is not None:  # same arguments, the thread count first (see symne.compiled.vector)
+        threads = owner._threads
+
+        def batch(count, *arrays):
+            return threaded(count, threads[0], *arrays)
+
     buffer, double = engine.ffi.from_buffer, engine.double
     one = (n,)
 

@@ -1,0 +1,130 @@
+"""symne.compile's batch kernels (symne/compiled/vector.py): four states per vector, batches over threads.
+
+Every batch of every method must give, state for state, the bits of the single-state call (the
+kernel runs the same printed statements on vectors, and sin/cos lane by lane), whatever the batch
+size (whole vectors and a remainder) and the thread count.  That the numbers equal the numeric API
+is tests/test_compiled.py's job; here the single-state C call is the reference.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import symne
+from symne.compiled import vector
+from symne.compiled.dynamics import default_threads
+from symne.errors import ArgumentError
+
+ROOT = Path(__file__).resolve().parent.parent
+ROBOTS = ["lwr3", "puma560", "stanford", str(ROOT / "tests" / "data" / "arm_fixed_offsets.urdf")]
+#: method name -> number of state arguments
+METHODS = {
+    "mass_matrix": 1,
+    "gravity_torques": 1,
+    "coriolis_vector": 2,
+    "coriolis_transpose_qd": 2,
+    "momentum": 2,
+    "observer_terms": 2,
+    "inverse_dynamics": 3,
+    "passivity_torque": 4,
+    "coriolis_matrix": 2,
+}
+
+
+@pytest.fixture(scope="module", params=ROBOTS, ids=["lwr3", "puma560", "stanford", "urdf-arm"])
+def compiled(request):
+    dyn = symne.compile(request.param, fallback=False)
+    assert dyn.backend == "c"
+    yield dyn
+    dyn.threads = default_threads()
+
+
+def _one_by_one(fn, arrays):
+    return np.array([fn(*(a[k] for a in arrays)) for k in range(arrays[0].shape[0])])
+
+
+@pytest.mark.parametrize("count", [1, 3, 4, 5, 9])
+def test_every_batch_has_the_bits_of_single_calls(compiled, count):
+    rng = np.random.default_rng(count)
+    for name, arity in METHODS.items():
+        arrays = rng.uniform(-2.0, 2.0, size=(arity, count, compiled.DOF))
+        fn = getattr(compiled, name)
+        assert np.array_equal(fn(*arrays), _one_by_one(fn, arrays)), name
+
+
+def test_threads_change_no_bit(compiled):
+    """Large enough a batch to be split (2048 states a thread at least), in uneven slices."""
+    rng = np.random.default_rng(0)
+    q, qd = rng.uniform(-3.0, 3.0, size=(2, 3 * 2048 + 7, compiled.DOF))
+    compiled.threads = 1
+    alone = compiled.coriolis_transpose_qd(q, qd)
+    torque = compiled.passivity_torque(q, qd, qd, q)
+    rows = slice(0, None, 509)
+    assert np.array_equal(alone[rows], _one_by_one(compiled.coriolis_transpose_qd, (q[rows], qd[rows])))
+    for threads in (2, 3, 5):
+        compiled.threads = threads
+        assert np.array_equal(compiled.coriolis_transpose_qd(q, qd), alone), threads
+        assert np.array_equal(compiled.passivity_torque(q, qd, qd, q), torque), threads
+
+
+def test_the_straight_line_routines_are_vectorised():
+    dyn = symne.compile("lwr3", fallback=False)
+    source = next(Path(dyn.path).glob("*_dynamics.c")).read_text()
+    for name in ("coriolis_transpose_qd", "mass_matrix", "inverse_dynamics", "passivity_torque"):
+        assert f"void lwr3_{name}_x4(const symne_v4 *q" in source, name
+    assert "SYMNE_SINCOS((q[1])[j]" in source
+
+
+def test_a_nan_in_a_large_threaded_batch_is_refused_by_name():
+    dyn = symne.compile("lwr3", fallback=False)
+    q = np.zeros((5000, 7))
+    qd = np.zeros((5000, 7))
+    qd[4321, 2] = np.nan
+    dyn.threads = 2
+    try:
+        with pytest.raises(ValueError, match="qd"):
+            dyn.coriolis_transpose_qd(q, qd)
+    finally:
+        dyn.threads = default_threads()
+
+
+@pytest.mark.parametrize("value", [0, -1, 1.5, "2", True])
+def test_threads_must_be_a_whole_number(value):
+    dyn = symne.compile("lwr3", fallback=False)
+    with pytest.raises(ArgumentError, match=r"^threads: expected a whole number >= 1, got "):
+        dyn.threads = value
+
+
+def test_symne_threads_sets_the_default(monkeypatch):
+    monkeypatch.setenv("SYMNE_THREADS", "3")
+    assert default_threads() == 3
+    monkeypatch.setenv("SYMNE_THREADS", "many")
+    with pytest.raises(ArgumentError, match="^SYMNE_THREADS: expected a whole number >= 1, got 'many'$"):
+        default_threads()
+    monkeypatch.delenv("SYMNE_THREADS")
+    assert default_threads() >= 1
+
+
+def test_vector_body_keeps_the_statements_and_refuses_what_is_not_straight_line():
+    lines = [
+        "    (void)qd;",
+        "    const double x0 = sin(q[1]);",
+        "    const double x1 = 0.5*x0 + cos(q[1])*sin(q[2] + 0.25);",
+        "    const double x2 = 2.0*0.25;",
+        "    out[0] = x1*x2;",
+        "    out[1] = 0.0;",
+    ]
+    body = vector.vector_body(lines, ["q", "qd"])
+    text = "\n".join(body)
+    assert "const symne_v4 x0 = vs0;" in text
+    assert "const symne_v4 x1 = 0.5*x0 + vc0*vs1;" in text
+    assert "SYMNE_SINCOS((q[2] + 0.25)[j], vs1[j], vc1[j]);" in text
+    assert "const symne_v4 x2 = symne_splat4(2.0*0.25);" in text
+    assert "out[1] = symne_splat4(0.0);" in text
+    assert vector.vector_body(["    const double x0 = pow(q[1], 5);"], ["q"]) is None
+    assert vector.vector_body(["    for (i = 0; i < 7; ++i) {"], ["q"]) is None
+    assert vector.vector_body(["    lwr3_mass_matrix_part0(q, scratch, out);"], ["q"]) is None
+    assert vector.vector_body(["    const double x0 = sin(x9);"], ["q"]) is None
