@@ -14,7 +14,8 @@ Measured in one run (issue 11's targets):
   ``crba``, ``rnea``, ``rnea`` at zero velocity plus ``computeCoriolisMatrix(...) @ qd_r``), on the model
   :func:`symne.interop.pinocchio.to_pinocchio` builds; target: within 2x of Pinocchio.
 * 100 000 states of ``coriolis_transpose_qd`` in one compiled call against a Python loop over
-  Pinocchio; target >= 10x.
+  Pinocchio, on one thread and on every CPU (``CompiledDynamics.threads``), with the generated
+  package's scalar loop beside them; target >= 10x.
 * the momentum observer's batched residual over a 10 s log at 1 kHz with ``backend="auto"``; target
   >= 4 M samples/s.
 
@@ -120,18 +121,64 @@ def single_state(robot, dyn, pin) -> dict:
     return out
 
 
-def batched(robot, dyn, pin, count: int) -> dict:
+def batched(robot, dyn, pin, count: int, rounds: int = 5) -> dict:
+    """One batch of ``count`` states: the compiled call on one thread and on every CPU, the scalar loop
+    of the generated package (what a batch was before the vector kernels), and a Python loop over
+    Pinocchio, taking turns each round.
+
+    One thread is timed in CPU time (the process's, so other jobs on the machine count less); the
+    threaded call in wall time, against Pinocchio's wall time of the same rounds: its ratio depends on
+    how many cores are free.
+    """
     model = to_pinocchio(robot)
     data = model.createData()
     rng = np.random.default_rng(5)
     q = rng.uniform(-np.pi, np.pi, (count, robot.dof))
     qd = rng.uniform(-2, 2, (count, robot.dof))
+    threads = dyn.threads
     ours = dyn.coriolis_transpose_qd(q, qd)
     theirs = pinocchio_loop(pin, model, data, q, qd)
     assert relative_error(ours, theirs) < TOLERANCE
-    t_ours = _median_cpu(lambda: dyn.coriolis_transpose_qd(q, qd), 5)
-    t_pin = _median_cpu(lambda: pinocchio_loop(pin, model, data, q, qd), 3)
-    return {"states": count, "symne_compiled_s": t_ours, "pinocchio_loop_s": t_pin, "speedup": t_pin / t_ours}
+    engine = dyn._engine
+    scalar_loop = engine.function("coriolis_transpose_qd", batch=True)
+    out = np.empty_like(qd)
+    buffers = [engine.ffi.from_buffer(engine.double, a) for a in (q, qd, out)]
+    assert scalar_loop(count, *buffers) == 0 and np.array_equal(out, ours)
+
+    def one_thread():
+        dyn.threads = 1
+        dyn.coriolis_transpose_qd(q, qd)
+
+    def all_threads():
+        dyn.threads = threads
+        dyn.coriolis_transpose_qd(q, qd)
+
+    routes = {
+        "one_thread": one_thread,
+        "threaded": all_threads,
+        "scalar_loop": lambda: scalar_loop(count, *buffers),
+        "pinocchio_loop": lambda: pinocchio_loop(pin, model, data, q, qd),
+    }
+    cpu = {name: [] for name in routes}
+    wall = {name: [] for name in routes}
+    for _ in range(rounds + 1):  # the first round warms up
+        for name, fn in routes.items():
+            c0, w0 = time.process_time(), time.perf_counter()
+            fn()
+            cpu[name].append(time.process_time() - c0)
+            wall[name].append(time.perf_counter() - w0)
+    dyn.threads = threads
+    cpu = {name: float(np.median(t[1:])) for name, t in cpu.items()}
+    wall = {name: float(np.median(t[1:])) for name, t in wall.items()}
+    return {
+        "states": count,
+        "threads": threads,
+        "cpu_s": cpu,
+        "wall_s": wall,
+        "speedup_one_thread": cpu["pinocchio_loop"] / cpu["one_thread"],
+        "speedup_threaded_wall": wall["pinocchio_loop"] / wall["threaded"],
+        "speedup_scalar_loop": cpu["pinocchio_loop"] / cpu["scalar_loop"],
+    }
 
 
 def _median_cpu(fn, rounds: int) -> float:
@@ -177,6 +224,7 @@ def main(argv=None) -> int:
             "batched_coriolis_transpose_qd": batched(robot, dyn, pin, args.states),
         }
     report["observer_lwr3"] = observer(symne.load_robot("lwr3"))
+    report["load_average_at_end"] = os.getloadavg()[0]
     text = render(report)
     print(text)
     if args.json:
@@ -190,7 +238,7 @@ def render(report: dict) -> str:
     lines = [
         f"symne.compile benchmark on {m['machine']}, {m['cpus']} CPUs ({m['processor']}), "
         f"Python {m['python']}, NumPy {m['numpy']}; load average {report['load_average_at_start']:.1f} "
-        "at the start (the machine is shared)",
+        f"at the start, {report['load_average_at_end']:.1f} at the end (the machine is shared)",
         "",
         "compile of benchmarks/data/dense7.urdf, new process:",
     ]
@@ -202,10 +250,17 @@ def render(report: dict) -> str:
             ours, theirs = row["symne_compiled_us"], row["pinocchio_us"]
             lines.append(f"  {call:28s} {ours:7.2f} us {theirs:8.2f} us  {row['ratio']:5.2f}x")
         b = robot["batched_coriolis_transpose_qd"]
-        lines.append(
-            f"  coriolis_transpose_qd, {b['states']} states: compiled {1e3 * b['symne_compiled_s']:.1f} ms, "
-            f"Python loop over Pinocchio {1e3 * b['pinocchio_loop_s']:.0f} ms: {b['speedup']:.0f}x"
-        )
+        cpu, wall = b["cpu_s"], b["wall_s"]
+        pin_cpu, pin_wall = 1e3 * cpu["pinocchio_loop"], 1e3 * wall["pinocchio_loop"]
+        lines += [
+            f"  coriolis_transpose_qd, {b['states']} states in one call, vs a Python loop over Pinocchio:",
+            f"    one thread            {1e3 * cpu['one_thread']:6.1f} ms CPU, Pinocchio {pin_cpu:.0f} ms: "
+            f"{b['speedup_one_thread']:.1f}x",
+            f"    {b['threads']} threads             {1e3 * wall['threaded']:6.1f} ms wall, Pinocchio "
+            f"{pin_wall:.0f} ms: {b['speedup_threaded_wall']:.1f}x",
+            f"    scalar loop (before)  {1e3 * cpu['scalar_loop']:6.1f} ms CPU: "
+            f"{b['speedup_scalar_loop']:.1f}x",
+        ]
     o = report["observer_lwr3"]
     lines += [
         "",

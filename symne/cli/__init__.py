@@ -38,6 +38,9 @@ def _register():
     from .verify import verify
 
     cli.add_command(verify)
+    from .cache import cache
+
+    cli.add_command(cache)
 
 
 _register()

@@ -88,9 +88,20 @@ def compile(robot, *, variant="0001", cache=True, fallback=True, target="c") -> 
     loaded = _LOADED.get((directory, fallback, target))
     if loaded is not None:
         return loaded
-    result = _build(robot, variant, key, directory, fallback, target)
+    with store.in_use(directory) as use:  # held against pruning until loaded
+        result = _build(robot, variant, key, directory, fallback, target, use=use)
+        if use.wrote:
+            _prune_quietly()
     _LOADED[(directory, fallback, target)] = result
     return result
+
+
+def _prune_quietly() -> None:
+    """The cache's automatic upkeep after a new entry (see cache.prune); it never fails a compile."""
+    try:
+        store.prune()
+    except OSError:
+        pass
 
 
 def cache_enabled(value) -> bool:
@@ -111,12 +122,12 @@ def _notice(message: str) -> None:
     warnings.warn(message, CompileWarning, stacklevel=3)
 
 
-def _entry(robot, variant, key, directory, temp):
-    """Make sure the entry ``directory`` holds the package: checked if cached, else generated."""
+def _entry(robot, variant, key, directory, temp) -> bool:
+    """Make sure the entry ``directory`` holds the package: checked if cached, else generated (True)."""
     if not temp:
         try:
             store.check_entry(directory, key)
-            return
+            return False
         except store.CacheError as e:
             if directory.exists():
                 _notice(f"symne.compile({robot.name}): damaged cache entry rebuilt ({e})")
@@ -126,12 +137,13 @@ def _entry(robot, variant, key, directory, temp):
         directory.mkdir()
         for name, text in files.items():
             (directory / name).write_text(text)
-        return
+        return True
     try:
         store.write_entry(directory, key, files)
     except store.CacheError:  # another process won the race with a damaged entry: replace it once
         store.remove_entry(directory)
         store.write_entry(directory, key, files)
+    return True
 
 
 def _generate(robot, variant, targets) -> dict[str, str]:
@@ -146,10 +158,11 @@ def _generate(robot, variant, targets) -> dict[str, str]:
     return files
 
 
-def _package(robot, variant, key, directory, temp):
+def _package(robot, variant, key, directory, temp, use=None):
     from ..packages import forget_package, import_package
 
-    _entry(robot, variant, key, directory, temp)
+    if _entry(robot, variant, key, directory, temp) and use is not None:
+        use.wrote = True
     name = f"_symne_compiled_{directory.parent.name.rsplit('-', 1)[-1]}_{directory.name}"
     forget_package(name)
     package = import_package(directory, name)
@@ -160,19 +173,21 @@ def _package(robot, variant, key, directory, temp):
     return package, name
 
 
-def _build(robot, variant, key, directory, fallback, target, temp=False) -> CompiledDynamics:
+def _build(robot, variant, key, directory, fallback, target, temp=False, use=None) -> CompiledDynamics:
     """Only the C is generated (printing is most of a cold compile); the NumPy code only if C fails."""
     if target == "numpy":
         reason = "target='numpy' asked for"
     else:
-        package, name = _package(robot, variant, dict(key, targets=["c"]), directory / "c", temp)
+        package, name = _package(robot, variant, dict(key, targets=["c"]), directory / "c", temp, use)
         reason = _load_c(robot, package, name)
         if reason is None:
+            if use is not None:
+                use.note_extension(package.build.extension_path())
             return CompiledDynamics(robot, variant, package, directory / "c")
         if not fallback:
             raise CompileError(f"symne.compile({robot.name}): {reason}")
         _notice(f"symne.compile({robot.name}): using the generated NumPy code, not C: {reason}")
-    package, _ = _package(robot, variant, dict(key, targets=["numpy"]), directory / "numpy", temp)
+    package, _ = _package(robot, variant, dict(key, targets=["numpy"]), directory / "numpy", temp, use)
     return CompiledDynamics(robot, variant, package, directory / "numpy", reason=reason)
 
 

@@ -6,16 +6,23 @@ renamed into place, so two processes that build at once never see half an entry 
 loses and its copy is dropped), and an entry whose files no longer match their hashes is rebuilt.
 The C extension built from an entry goes where the package's own ``build.py`` puts it, under the same
 root, keyed by the interpreter, cffi and the compiler.
+
+Nothing grows without bound: :func:`prune` removes entries unused for a month, the least recently used
+beyond a size cap (and, asked to, every entry another symne made); ``symne.compile`` runs it after each
+new entry, and ``symne cache list|prune|clear`` shows and clears the cache from the shell.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
 import re
 import shutil
 import tempfile
+import time
+from dataclasses import dataclass
 from pathlib import Path
 
 from .. import __version__
@@ -123,3 +130,272 @@ def remove_entry(directory: Path) -> None:
     except OSError:
         pass
     shutil.rmtree(graveyard, ignore_errors=True)
+
+
+# --- use and upkeep --------------------------------------------------------------------------------
+#
+# Each entry ``compiled/NAME`` has a sibling ``compiled/NAME.lock``: a process holds a shared lock on it
+# (POSIX ``flock``) from checking the entry to having loaded its code, and stamps its time of change
+# as the entry's last use; the file also lists the entry's built extensions (one per interpreter and
+# compiler), which live in the cache root beside those of ``symne codegen`` packages.  Pruning takes
+# the lock exclusively, without waiting, and leaves an entry alone when it cannot: another process is
+# loading it.  An entry already loaded needs its files no more (Linux and macOS keep a removed shared
+# library mapped), so a process running with it is unaffected, and the next ``symne.compile`` builds
+# it again.
+
+#: Automatic pruning, after each new entry is written: entries and extensions unused for this long go.
+MAX_AGE_DAYS = 30.0
+#: ... and the least recently used ones while the cache holds more than this.
+MAX_BYTES = 1 << 30
+#: Leftovers of an interrupted build or removal (``.tmp-*``, ``.old-*``, ``.build-*``) older than this go.
+LEFTOVER_AGE_S = 24 * 3600.0
+_LEFTOVERS = (".tmp-", ".old-", ".build-")
+_EXTENSION = re.compile(r"_\w+_dynamics_[0-9a-f]{16}\..*")
+_DAY = 86400.0
+
+try:
+    import fcntl
+except ImportError:  # Windows: no locks; pruning then only spares what was used within MAX_AGE_DAYS
+    fcntl = None
+
+
+def lock_path(directory: Path) -> Path:
+    return directory.with_name(directory.name + ".lock")
+
+
+class in_use:  # noqa: N801 (a context manager, used as a verb)
+    """``with in_use(entry):`` holds the entry against pruning and stamps its last use on exit."""
+
+    def __init__(self, directory: Path):
+        self.path = lock_path(directory)
+        self.fd = None
+        self.wrote = False  # set by symne.compile when it wrote the entry (then it prunes the cache)
+
+    def __enter__(self):
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_APPEND, 0o644)
+            if fcntl is not None:
+                fcntl.flock(self.fd, fcntl.LOCK_SH)
+        except OSError:  # a read-only cache still loads; it just cannot be marked
+            self._close()
+        return self
+
+    def note_extension(self, path: Path) -> None:
+        """Record a built extension of the entry (once), so that pruning the entry removes it too."""
+        if self.fd is None:
+            return
+        with contextlib.suppress(OSError):
+            if path.name not in _recorded(self.path):
+                os.write(self.fd, (path.name + "\n").encode())
+
+    def __exit__(self, *exc):
+        if self.fd is not None:
+            with contextlib.suppress(OSError):
+                os.utime(self.path)
+        self._close()
+
+    def _close(self):
+        if self.fd is not None:
+            os.close(self.fd)  # releases the lock
+            self.fd = None
+
+
+def _recorded(lock: Path) -> list[str]:
+    try:
+        names = lock.read_text().split()
+    except OSError:
+        return []
+    return [n for n in dict.fromkeys(names) if _EXTENSION.fullmatch(n)]
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One compiled robot in the cache, as :func:`entries` sees it.
+
+    ``current`` is True when this symne (version and sources) made it, so that ``symne.compile`` can
+    load it; ``last_used`` is a time stamp (seconds since the epoch); ``size`` counts its extensions.
+    """
+
+    path: Path
+    robot: str
+    variant: str
+    symne: str
+    current: bool
+    damaged: bool
+    last_used: float
+    size: int
+    extensions: tuple[Path, ...]
+
+
+def _size(path: Path) -> int:
+    if path.is_file():
+        return path.stat().st_size
+    return sum(p.stat().st_size for p in path.rglob("*") if p.is_file())
+
+
+def _entry(directory: Path, here: tuple[str, str]) -> Entry:
+    key = None
+    for part in ("c", "numpy"):
+        try:
+            key = json.loads((directory / part / MANIFEST).read_text())["key"]
+            break
+        except (OSError, ValueError, KeyError, TypeError):
+            continue
+    lock = lock_path(directory)
+    extensions = tuple(p for p in (directory.parent.parent / n for n in _recorded(lock)) if p.exists())
+    try:
+        last_used = lock.stat().st_mtime
+    except OSError:
+        last_used = directory.stat().st_mtime
+    damaged = not isinstance(key, dict)
+    key = {} if damaged else key
+    return Entry(
+        path=directory,
+        robot=str(key.get("robot", directory.name.rsplit("-", 1)[0])),
+        variant=str(key.get("variant", "?")),
+        symne=str(key.get("symne", "?")),
+        current=not damaged and (key.get("symne"), key.get("source")) == here,
+        damaged=damaged,
+        last_used=last_used,
+        size=_size(directory) + sum(_size(p) for p in extensions),
+        extensions=extensions,
+    )
+
+
+def entries(root: Path | None = None) -> list[Entry]:
+    """The compiled robots in the cache ``root`` (default :func:`cache_root`), least recently used first."""
+    folder = (root or cache_root()) / "compiled"
+    if not folder.is_dir():
+        return []
+    here = (__version__, source_digest())
+    found = []
+    for path in folder.iterdir():
+        if path.is_dir() and not path.name.startswith("."):
+            with contextlib.suppress(OSError):  # removed by another process meanwhile
+                found.append(_entry(path, here))
+    return sorted(found, key=lambda e: (e.last_used, e.path.name))
+
+
+def _take(directory: Path):
+    """An exclusive lock on the entry's lock file, or None if another process holds it."""
+    try:
+        fd = os.open(lock_path(directory), os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError:
+        return None
+    if fcntl is not None:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            return None
+    return fd
+
+
+def _drop(entry: Entry) -> bool:
+    """Remove an entry, its extensions and its lock file, unless a process is using it."""
+    fd = _take(entry.path)
+    if fd is None:
+        return False
+    try:
+        remove_entry(entry.path)
+        for path in entry.extensions:
+            with contextlib.suppress(OSError):
+                path.unlink()
+        with contextlib.suppress(OSError):
+            lock_path(entry.path).unlink()
+    finally:
+        os.close(fd)
+    return True
+
+
+def _leftovers(root: Path, now: float, extension_age: float) -> list[Path]:
+    """Staging and graveyard directories of interrupted builds (a day old: a build may be running), and
+    built extensions no entry lists that are older than ``extension_age`` seconds."""
+    listed = {p for e in entries(root) for p in e.extensions}
+    folders = [root, root / "compiled"]
+    if folders[1].is_dir():
+        folders += [p for p in folders[1].iterdir() if p.is_dir() and not p.name.startswith(".")]
+    found = []
+    for folder in folders:
+        if not folder.is_dir():
+            continue
+        for path in folder.iterdir():
+            try:
+                old = now - path.stat().st_mtime
+            except OSError:
+                continue
+            if path.name.startswith(_LEFTOVERS) and old > LEFTOVER_AGE_S:
+                found.append(path)
+            elif folder == root and _EXTENSION.fullmatch(path.name) and path not in listed:
+                if old > extension_age:  # a symne codegen package's, or an old symne's: rebuilt when needed
+                    found.append(path)
+    return found
+
+
+def _remove_path(path: Path) -> None:
+    if path.is_dir():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        with contextlib.suppress(OSError):
+            path.unlink()
+
+
+def prune(
+    *, max_age_days: float = MAX_AGE_DAYS, max_bytes: int = MAX_BYTES, stale: bool = False, root=None
+) -> list[Path]:
+    """Remove what the cache no longer needs; return the paths removed.
+
+    Removed: entries (with their built extensions) unused for more than ``max_age_days``; with
+    ``stale=True`` also every entry this symne cannot load (another version or other sources, or
+    damaged); then the least recently used entries while the cache holds more than ``max_bytes``;
+    and the leftovers of interrupted builds.  An entry another process is loading is left alone.
+    ``symne.compile`` runs this with the defaults after each new entry it writes.
+
+    Raises
+    ------
+    symne.ArgumentError
+        A negative ``max_age_days`` or ``max_bytes``.
+    """
+    from ..errors import ArgumentError
+
+    for name, value in (("max_age_days", max_age_days), ("max_bytes", max_bytes)):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not value >= 0:
+            raise ArgumentError(f"{name}: expected a number >= 0, got {value!r}")
+    root = Path(root) if root is not None else cache_root()
+    now = time.time()
+    age = max_age_days * _DAY
+    removed, kept = [], []
+    for entry in entries(root):
+        gone = now - entry.last_used > age or (stale and not entry.current)
+        if gone and _drop(entry):
+            removed.append(entry.path)
+        else:
+            kept.append(entry)
+    total = sum(e.size for e in kept)
+    for entry in kept:  # least recently used first
+        if total <= max_bytes:
+            break
+        if _drop(entry):
+            removed.append(entry.path)
+            total -= entry.size
+    for path in _leftovers(root, now, age):
+        _remove_path(path)
+        removed.append(path)
+    return removed
+
+
+def clear(root=None) -> tuple[list[Path], list[Path]]:
+    """Remove every entry and built extension of the cache; return ``(removed, in_use)``.
+
+    An entry another process is loading stays (listed in ``in_use``); one merely loaded by a running
+    process goes (it needs its files no more).
+    """
+    root = Path(root) if root is not None else cache_root()
+    removed, busy = [], []
+    for entry in entries(root):
+        (removed if _drop(entry) else busy).append(entry.path)
+    for path in _leftovers(root, time.time(), -1.0):
+        _remove_path(path)
+        removed.append(path)
+    return removed, busy
