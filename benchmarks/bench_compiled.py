@@ -75,6 +75,31 @@ def compile_times(robot_file: Path) -> dict:
         return out
 
 
+def kernel_compile_cost(dyn, rounds: int = 2) -> dict:
+    """gcc's time on the robot's generated C with and without the batch kernels (symne/compiled/vector.py),
+    same flags as the package build, taking turns: what the kernels add to a cold compile."""
+    import shlex
+
+    build = dyn._engine.package.build
+    source = next(Path(dyn.path).glob("*_dynamics.c")).read_text()
+    marker = source.index("/* ---- Batch kernels")
+    command, _ = build.compiler()
+    out = {"without_kernels_s": [], "with_kernels_s": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in build.HERE.glob("*.h"):
+            (Path(tmp) / name.name).write_bytes(name.read_bytes())
+        files = {"without_kernels_s": source[:marker], "with_kernels_s": source}
+        for label, text in files.items():
+            (Path(tmp) / f"{label}.c").write_text(text)
+        for _ in range(rounds):
+            for label in files:
+                args = [*shlex.split(command), *build.COMPILE_ARGS, "-fPIC", "-c", f"{label}.c", "-o", "x.o"]
+                start = time.perf_counter()
+                subprocess.run(args, cwd=tmp, check=True)
+                out[label].append(time.perf_counter() - start)
+    return {label: min(times) for label, times in out.items()}
+
+
 def best_calls(ours, theirs, number=1000, rounds=31) -> tuple[float, float]:
     """Seconds per call of each: the best of ``rounds`` rounds of ``number`` calls, the two taking turns.
 
@@ -219,6 +244,8 @@ def main(argv=None) -> int:
     for name in ("dense7", "lwr3"):
         robot = symne.load_robot(str(DENSE7) if name == "dense7" else name)
         dyn = symne.compile(robot, fallback=False)
+        if name == "dense7":
+            report["kernel_compile_dense7"] = kernel_compile_cost(dyn)
         report["robots"][name] = {
             "single_state": single_state(robot, dyn, pin),
             "batched_coriolis_transpose_qd": batched(robot, dyn, pin, args.states),
@@ -244,6 +271,11 @@ def render(report: dict) -> str:
     ]
     for label, row in report["compile_dense7"].items():
         lines.append(f"  {label:5s} {row['compile_s']:.2f} s (import symne {row['import_symne_s']:.2f} s)")
+    k = report["kernel_compile_dense7"]
+    lines.append(
+        f"  of which gcc on the C: {k['with_kernels_s']:.2f} s, {k['without_kernels_s']:.2f} s without the "
+        "batch kernels (best of 2, taking turns)"
+    )
     for name, robot in report["robots"].items():
         lines += ["", f"{name}, one state from Python     compiled     Pinocchio   ratio"]
         for call, row in robot["single_state"].items():

@@ -32,6 +32,7 @@ class _CEngine:
     def __init__(self, package):
         module = package.c_backend
         self.ffi, self.lib, self.prefix = module._ffi, module._lib, package.__name__
+        self.package = package
         self.c_prefix = _c_prefix(package)
         self.double = self.ffi.typeof("double[]")
         self.observer = getattr(module, "MomentumObserver", None)
