@@ -76,8 +76,9 @@ def compile_times(robot_file: Path) -> dict:
 
 
 def kernel_compile_cost(dyn, rounds: int = 2) -> dict:
-    """gcc's time on the robot's generated C with and without the batch kernels (symne/compiled/vector.py),
-    same flags as the package build, taking turns: what the kernels add to a cold compile."""
+    """gcc's CPU time on the robot's generated C with and without the batch kernels
+    (symne/compiled/vector.py), same flags as the package build, taking turns: what the kernels add to
+    a cold compile (CPU time, which the machine's other jobs disturb less than wall time)."""
     import shlex
 
     build = dyn._engine.package.build
@@ -94,10 +95,17 @@ def kernel_compile_cost(dyn, rounds: int = 2) -> dict:
         for _ in range(rounds):
             for label in files:
                 args = [*shlex.split(command), *build.COMPILE_ARGS, "-fPIC", "-c", f"{label}.c", "-o", "x.o"]
-                start = time.perf_counter()
+                before = _children_cpu()
                 subprocess.run(args, cwd=tmp, check=True)
-                out[label].append(time.perf_counter() - start)
+                out[label].append(_children_cpu() - before)
     return {label: min(times) for label, times in out.items()}
+
+
+def _children_cpu() -> float:
+    import resource
+
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def best_calls(ours, theirs, number=1000, rounds=31) -> tuple[float, float]:
@@ -273,7 +281,7 @@ def render(report: dict) -> str:
         lines.append(f"  {label:5s} {row['compile_s']:.2f} s (import symne {row['import_symne_s']:.2f} s)")
     k = report["kernel_compile_dense7"]
     lines.append(
-        f"  of which gcc on the C: {k['with_kernels_s']:.2f} s, {k['without_kernels_s']:.2f} s without the "
+        f"  gcc on the C alone: {k['with_kernels_s']:.2f} s CPU, {k['without_kernels_s']:.2f} s without the "
         "batch kernels (best of 2, taking turns)"
     )
     for name, robot in report["robots"].items():
