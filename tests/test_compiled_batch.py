@@ -8,6 +8,8 @@ is tests/test_compiled.py's job; here the single-state C call is the reference.
 
 from __future__ import annotations
 
+import platform
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -128,3 +130,88 @@ def test_vector_body_keeps_the_statements_and_refuses_what_is_not_straight_line(
     assert vector.vector_body(["    for (i = 0; i < 7; ++i) {"], ["q"]) is None
     assert vector.vector_body(["    lwr3_mass_matrix_part0(q, scratch, out);"], ["q"]) is None
     assert vector.vector_body(["    const double x0 = sin(x9);"], ["q"]) is None
+
+
+SHAPES = [(2, 3), (1,), (0,), (2, 0)]
+
+
+@pytest.mark.parametrize("batch", SHAPES, ids=[str(s) for s in SHAPES])
+def test_batch_shapes_follow_the_numeric_api_with_the_bits_of_single_calls(batch):
+    """``(..., N)`` batches of any rank, a 1-state batch and empty ones; the shapes are the library's."""
+    dyn = symne.compile("lwr3", fallback=False)
+    rng = np.random.default_rng(len(batch))
+    for name, arity in METHODS.items():
+        arrays = rng.uniform(-2.0, 2.0, size=(arity, *batch, dyn.DOF))
+        got = getattr(dyn, name)(*arrays)
+        library = getattr(symne, name, None)
+        if library is not None and name != "passivity_torque":
+            assert got.shape == np.shape(library(dyn.robot, *arrays)), name
+        flat = arrays.reshape(arity, -1, dyn.DOF)
+        want = (
+            _one_by_one(getattr(dyn, name), flat)
+            if flat.shape[1]
+            else np.empty((0, *got.shape[len(batch) :]))
+        )
+        assert got.shape[: len(batch)] == batch, name
+        assert np.array_equal(got.reshape(want.shape), want), name
+
+
+def test_a_batch_broadcasts_one_state_against_many():
+    dyn = symne.compile("lwr3", fallback=False)
+    rng = np.random.default_rng(3)
+    q = rng.uniform(-2.0, 2.0, size=7)
+    qd = rng.uniform(-2.0, 2.0, size=(5, 7))
+    got = dyn.coriolis_transpose_qd(q, qd)
+    assert got.shape == (5, 7)
+    assert np.array_equal(got, _one_by_one(dyn.coriolis_transpose_qd, (np.tile(q, (5, 1)), qd)))
+
+
+def test_the_vector_path_runs_where_the_cpu_has_it():
+    dyn = symne.compile("lwr3", fallback=False)
+    flags = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
+    if platform.machine() in ("x86_64", "AMD64") and " avx2" in flags and "gcc" in _compiler(dyn):
+        assert dyn.batch_lanes == 4
+    else:
+        assert dyn.batch_lanes in (1, 4)
+
+
+def _compiler(dyn) -> str:
+    command, path = dyn._engine.package.build.compiler()
+    try:
+        return subprocess.run([path, "--version"], capture_output=True, text=True).stdout.lower()
+    except OSError:
+        return ""
+
+
+def test_symne_batch_kernels_portable_builds_without_vectors_and_changes_no_bit(tmp_path, monkeypatch):
+    """The portable path (no vector code: a compiler other than GCC, a CPU without AVX2) on request."""
+    robot = symne.load_robot(ROBOTS[3])
+    vectorised = symne.compile(robot, fallback=False)
+    monkeypatch.setenv("SYMNE_CACHE_DIR", str(tmp_path))
+    monkeypatch.delenv("SYMNE_BUILD_DIR", raising=False)
+    monkeypatch.setenv("SYMNE_BATCH_KERNELS", "portable")
+    portable = symne.compile(robot, fallback=False)
+    assert portable.batch_lanes == 1 and portable.path != vectorised.path
+    source = next(Path(portable.path).glob("*_dynamics.c")).read_text()
+    assert "#define SYMNE_NO_VECTOR 1" in source
+    rng = np.random.default_rng(8)
+    q, qd, a, b = rng.uniform(-3.0, 3.0, size=(4, 2 * 2048 + 5, robot.dof))
+    portable.threads = vectorised.threads = 2
+    try:
+        assert np.array_equal(portable.coriolis_transpose_qd(q, qd), vectorised.coriolis_transpose_qd(q, qd))
+        assert np.array_equal(
+            portable.passivity_torque(q, qd, a, b), vectorised.passivity_torque(q, qd, a, b)
+        )
+        assert np.array_equal(portable.mass_matrix(q[:9]), _one_by_one(vectorised.mass_matrix, (q[:9],)))
+    finally:
+        vectorised.threads = default_threads()
+
+
+def test_symne_batch_kernels_must_be_a_known_mode(monkeypatch):
+    monkeypatch.setenv("SYMNE_BATCH_KERNELS", "avx512")
+    with pytest.raises(
+        ArgumentError, match=r"^SYMNE_BATCH_KERNELS: expected 'vector' or 'portable', got 'avx512'$"
+    ):
+        symne.compile("lwr3")
+    monkeypatch.setenv("SYMNE_BATCH_KERNELS", " vector ")
+    assert vector.kernel_mode() == "vector"

@@ -206,3 +206,77 @@ def test_a_compile_records_its_extension_prunes_the_old_and_rebuilds_after_a_cle
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert run() == {"backend": "c", "warnings": []}  # a cache miss, built again
+
+
+def test_in_use_takes_the_lock_file_now_at_the_path_if_a_pruner_replaced_it(tmp_path, monkeypatch):
+    """A pruner that removes an entry unlinks its lock file: a process that opened that file before and
+    was waiting for it must not then hold a lock nobody else sees, and lock the new file instead."""
+    entry = _fake_entry(tmp_path, "arm-0123456789abcdef")
+    lock = store.lock_path(entry)
+    real = store.fcntl.flock
+    calls = []
+
+    def flock(fd, operation):
+        calls.append(operation)
+        if len(calls) == 1:  # what a pruner does while we wait: remove the lock file; a compile remakes it
+            lock.unlink()
+            lock.write_text("")
+        return real(fd, operation)
+
+    monkeypatch.setattr(store.fcntl, "flock", flock)
+    with store.in_use(entry) as use:
+        assert use.fd is not None and len(calls) == 2
+        assert os.fstat(use.fd).st_ino == os.stat(lock).st_ino
+        monkeypatch.setattr(store.fcntl, "flock", real)
+        assert store._take(entry) is None  # held: a pruner cannot take it
+    fd = store._take(entry)
+    assert fd is not None
+    os.close(fd)
+
+
+def test_prune_removes_a_day_old_lock_file_of_an_entry_never_written(tmp_path):
+    (tmp_path / "compiled").mkdir()
+    orphan = tmp_path / "compiled" / "arm-0123456789abcdef.lock"
+    fresh = tmp_path / "compiled" / "arm-fedcba9876543210.lock"
+    orphan.write_text("")
+    fresh.write_text("")
+    stamp = time.time() - 2 * DAY
+    os.utime(orphan, (stamp, stamp))
+    assert store.prune(root=tmp_path) == [orphan]
+    assert fresh.exists()
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["cache", "prune", "--max-size", "big"], "Error: Invalid value for '--max-size'"),
+        (["cache", "prune", "--older-than", "soon"], "Error: Invalid value for '--older-than'"),
+        (["cache", "prune", "--older-than"], "Error: Option '--older-than' requires an argument"),
+        (["cache", "list", "extra"], "Error: Got unexpected extra argument (extra)"),
+        (["cache", "clear", "--all"], "Error: No such option '--all'"),
+        (["cache", "empty"], "Error: No such command 'empty'"),
+    ],
+)
+def test_the_cli_refuses_bad_input_in_one_line_with_exit_2(tmp_path, monkeypatch, capsys, argv, message):
+    monkeypatch.setenv("SYMNE_CACHE_DIR", str(tmp_path))
+    entry = _fake_entry(tmp_path, "mine-fedcba9876543210", age_days=40)
+    assert cli_main(argv) == 2
+    captured = capsys.readouterr()
+    err = captured.err.strip()
+    assert err.startswith(message) and "\n" not in err and "Traceback" not in err
+    assert captured.out == "" and entry.exists()  # nothing done
+
+
+def test_the_cli_cache_group_alone_shows_its_commands(capsys):
+    assert cli_main(["cache"]) == 2
+    out = capsys.readouterr().out
+    assert out.startswith("Usage: symne cache") and all(c in out for c in ("list", "prune", "clear"))
+
+
+def test_the_cli_on_a_cache_directory_that_is_a_file_lists_nothing(tmp_path, monkeypatch, capsys):
+    path = tmp_path / "not-a-directory"
+    path.write_text("")
+    monkeypatch.setenv("SYMNE_CACHE_DIR", str(path))
+    for command in ("list", "prune", "clear"):
+        assert cli_main(["cache", command]) == 0
+    assert path.read_text() == ""

@@ -24,6 +24,10 @@ def _one_line(exc: BaseException) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
+# A group called without a command (click >= 8.2 raises this UsageError with the help as its message).
+_NO_ARGS_IS_HELP = getattr(click.exceptions, "NoArgsIsHelpError", ())
+
+
 def run_main(group: click.Group, argv, guard: bool = True) -> int:
     """Run the click group; never let a user's mistake end in a traceback, nor memory grow unbounded.
 
@@ -44,6 +48,9 @@ def run_main(group: click.Group, argv, guard: bool = True) -> int:
     except click.exceptions.Abort:
         click.echo("Aborted.", err=True)
         return 130
+    except _NO_ARGS_IS_HELP as e:  # `symne` or `symne cache` alone: its help, as -h shows it
+        click.echo(e.format_message())
+        return 2
     except click.UsageError as e:  # one line too, not click's three (usage, hint, error)
         hint = f" (see {e.ctx.command_path} -h)" if e.ctx is not None else ""
         click.echo(f"Error: {e.format_message()}{hint}", err=True)

@@ -69,10 +69,22 @@ def compile(robot, *, variant="0001", cache=True, fallback=True, target="c") -> 
         arguments as the numeric API does (a NaN or an infinity is refused), and returns its numbers.
         ``backend`` says whether C or NumPy runs them.
 
+    Notes
+    -----
+    Two environment variables steer the C batch calls (neither changes a number: each state of a
+    batch has the bits of the single-state call).  ``$SYMNE_THREADS``: how many threads a large
+    batch is split over (default: the CPUs this process may run on; ``CompiledDynamics.threads``
+    sets it per robot; set 1 when the caller runs its own threads or processes, so that they do
+    not oversubscribe the CPUs).  ``$SYMNE_BATCH_KERNELS=portable``, read here: build without the
+    vector code (GCC's 4-lane vectors, AVX2 on x86), as a compiler or CPU without them gets; a
+    build of its own in the cache.  ``CompiledDynamics.batch_lanes`` says which path runs.
+
     Raises
     ------
     CompileError
         With ``fallback=False``, when the C cannot be built; the message names what is missing.
+    symne.ArgumentError
+        A bad ``variant``, ``target`` or ``$SYMNE_BATCH_KERNELS``/``$SYMNE_THREADS``.
     symne.RobotModelError
         Unknown robot name or a bad robot file.
     """
@@ -80,7 +92,9 @@ def compile(robot, *, variant="0001", cache=True, fallback=True, target="c") -> 
     variant = Variant(variant)
     if target not in ("c", "numpy"):
         raise ArgumentError(f"target: expected 'c' or 'numpy', got {target!r}")
-    key = store.entry_key(robot, variant)
+    from .vector import kernel_mode
+
+    key = store.entry_key(robot, variant, kernels=kernel_mode())
     if not cache_enabled(cache):
         scratch = Path(tempfile.mkdtemp(prefix="symne-compile-"))
         return _build(robot, variant, key, scratch, fallback, target, temp=True)
@@ -132,7 +146,7 @@ def _entry(robot, variant, key, directory, temp) -> bool:
             if directory.exists():
                 _notice(f"symne.compile({robot.name}): damaged cache entry rebuilt ({e})")
                 store.remove_entry(directory)
-    files = _generate(robot, variant, key["targets"])
+    files = _generate(robot, variant, key["targets"], key.get("kernels", "vector"))
     if temp:
         directory.mkdir()
         for name, text in files.items():
@@ -146,7 +160,7 @@ def _entry(robot, variant, key, directory, temp) -> bool:
     return True
 
 
-def _generate(robot, variant, targets) -> dict[str, str]:
+def _generate(robot, variant, targets, kernels="vector") -> dict[str, str]:
     from ..codegen.render import PackageMeta, render_package
     from . import routines, vector
 
@@ -154,7 +168,7 @@ def _generate(robot, variant, targets) -> dict[str, str]:
     derived = routines.derive(robot, variant)
     files = render_package(meta, derived)
     if "c" in targets:
-        vector.add_batch_kernels(files, meta.prefix, robot.dof, derived)
+        vector.add_batch_kernels(files, meta.prefix, robot.dof, derived, mode=kernels)
     return files
 
 

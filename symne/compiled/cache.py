@@ -55,14 +55,19 @@ def source_digest() -> str:
     return digest.hexdigest()[:16]
 
 
-def entry_key(robot, variant) -> dict:
-    """What an entry depends on (its C extension adds the interpreter, cffi and compiler)."""
+def entry_key(robot, variant, kernels="vector") -> dict:
+    """What an entry depends on (its C extension adds the interpreter, cffi and compiler).
+
+    ``kernels`` is how its batch kernels are built (``$SYMNE_BATCH_KERNELS``, see
+    :mod:`symne.compiled.vector`): a portable build is an entry of its own.
+    """
     return {
         "symne": __version__,
         "source": source_digest(),
         "robot": robot.name,
         "fingerprint": robot.fingerprint(),
         "variant": str(variant),
+        "kernels": kernels,
     }
 
 
@@ -174,9 +179,16 @@ class in_use:  # noqa: N801 (a context manager, used as a verb)
     def __enter__(self):
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_APPEND, 0o644)
-            if fcntl is not None:
+            for _ in range(100):
+                self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_APPEND, 0o644)
+                if fcntl is None:
+                    break
                 fcntl.flock(self.fd, fcntl.LOCK_SH)
+                if _is_current(self.fd, self.path):
+                    break
+                # A pruner removed the entry and unlinked this lock file while we waited for it:
+                # a lock on that file guards nothing; take the one now at the path.
+                self._close()
         except OSError:  # a read-only cache still loads; it just cannot be marked
             self._close()
         return self
@@ -199,6 +211,15 @@ class in_use:  # noqa: N801 (a context manager, used as a verb)
         if self.fd is not None:
             os.close(self.fd)  # releases the lock
             self.fd = None
+
+
+def _is_current(fd: int, path: Path) -> bool:
+    """Whether the open file ``fd`` is still the file at ``path`` (not unlinked or replaced)."""
+    try:
+        mine, there = os.fstat(fd), os.stat(path)
+    except OSError:
+        return False
+    return (mine.st_dev, mine.st_ino) == (there.st_dev, there.st_ino)
 
 
 def _recorded(lock: Path) -> list[str]:
@@ -289,6 +310,9 @@ def _take(directory: Path):
         except OSError:
             os.close(fd)
             return None
+        if not _is_current(fd, lock_path(directory)):  # another pruner removed it meanwhile
+            os.close(fd)
+            return None
     return fd
 
 
@@ -327,18 +351,37 @@ def _leftovers(root: Path, now: float, extension_age: float) -> list[Path]:
                 continue
             if path.name.startswith(_LEFTOVERS) and old > LEFTOVER_AGE_S:
                 found.append(path)
+            elif folder == root / "compiled" and _orphan_lock(path) and old > LEFTOVER_AGE_S:
+                found.append(path)  # the lock of an entry that was never written (a build that failed)
             elif folder == root and _EXTENSION.fullmatch(path.name) and path not in listed:
                 if old > extension_age:  # a symne codegen package's, or an old symne's: rebuilt when needed
                     found.append(path)
     return found
 
 
-def _remove_path(path: Path) -> None:
+def _orphan_lock(path: Path) -> bool:
+    """Whether ``path`` is the lock file of an entry that does not exist."""
+    if not path.name.endswith(".lock") or not path.is_file():
+        return False
+    return not path.with_name(path.name[: -len(".lock")]).exists()
+
+
+def _remove_path(path: Path) -> bool:
+    """Remove a leftover; False if it is an orphan lock file a process holds (it builds that entry)."""
+    if _orphan_lock(path):
+        fd = _take(path.with_name(path.name[: -len(".lock")]))
+        if fd is None:
+            return False
+        with contextlib.suppress(OSError):
+            path.unlink()
+        os.close(fd)
+        return True
     if path.is_dir():
         shutil.rmtree(path, ignore_errors=True)
     else:
         with contextlib.suppress(OSError):
             path.unlink()
+    return True
 
 
 def prune(
@@ -379,9 +422,7 @@ def prune(
         if _drop(entry):
             removed.append(entry.path)
             total -= entry.size
-    for path in _leftovers(root, now, age):
-        _remove_path(path)
-        removed.append(path)
+    removed += [path for path in _leftovers(root, now, age) if _remove_path(path)]
     return removed
 
 
@@ -395,7 +436,5 @@ def clear(root=None) -> tuple[list[Path], list[Path]]:
     removed, busy = [], []
     for entry in entries(root):
         (removed if _drop(entry) else busy).append(entry.path)
-    for path in _leftovers(root, time.time(), -1.0):
-        _remove_path(path)
-        removed.append(path)
+    removed += [path for path in _leftovers(root, time.time(), -1.0) if _remove_path(path)]
     return removed, busy

@@ -40,6 +40,10 @@ class _CEngine:
     def function(self, name, batch=False):
         return getattr(self.lib, f"{self.c_prefix}_{name}{'_batch' if batch else ''}_checked")
 
+    def batch_lanes(self) -> int:
+        lanes = getattr(self.lib, f"{self.c_prefix}_batch_lanes", None)
+        return 1 if lanes is None else int(lanes())
+
     def threaded_batch(self, name):
         """The batch kernel ``(count, threads, args..., out)`` of symne.compiled.vector, or None."""
         return getattr(self.lib, f"{self.c_prefix}_{name}_vbatch_checked", None)
@@ -74,6 +78,10 @@ class CompiledDynamics:
         Threads a large batch is split over (C engine; default ``$SYMNE_THREADS``, else the CPUs this
         process may run on).  A batch gets a thread per 2048 states at most; the numbers do not
         depend on it.  Set it to 1 for a single-threaded call.
+    batch_lanes : int or None
+        States a C batch computes at once on this CPU: 4 with the vector kernels
+        (:mod:`symne.compiled.vector`), 1 state by state (no AVX2 on an x86 CPU, a compiler other than
+        GCC, or ``$SYMNE_BATCH_KERNELS=portable``); None with the NumPy engine.
     """
 
     def __init__(self, robot, variant, package, path, reason=None):
@@ -88,6 +96,7 @@ class CompiledDynamics:
         self._shapes = {}
         self._engine = _CEngine(package) if reason is None else None
         self.backend = "numpy" if self._engine is None else "c"
+        self.batch_lanes = None if self._engine is None else self._engine.batch_lanes()
         self._calls = {name: self._make(name, package, _arguments(name)) for name in package.FUNCTIONS}
         if self._engine is not None and self._engine.observer is not None:
             #: The momentum observer's whole step in C (see symne.MomentumObserver).

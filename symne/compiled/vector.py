@@ -20,11 +20,19 @@ at run time with ``__builtin_cpu_supports``, so an extension built here still ru
 AVX2 (scalar loop); elsewhere the compiler lowers the four lanes to what the CPU has (two NEON or
 SSE2 registers).  No compiler flag of the package build changes: every code-generation choice of
 the batch kernels is in :data:`KERNEL_CHOICES` below, in this file.
+
+``$SYMNE_BATCH_KERNELS=portable`` (read by :func:`kernel_mode` when a robot is compiled, and part of its
+cache key) builds the kernels without the vector code: every batch runs the scalar routine state by
+state, as on a CPU without AVX2 or with a compiler other than GCC.  ``P_batch_lanes()`` says, at run
+time, which path a batch takes (4: vectors, 1: state by state).
 """
 
 from __future__ import annotations
 
+import os
 import re
+
+from ..errors import ArgumentError
 
 #: The batch kernels' code-generation choices, in one place (the package's own compiler flags are
 #: in its build.py).  ``lanes``: states per vector; ``x86_target``: the ``target`` attribute of the
@@ -42,6 +50,17 @@ _TRIG = re.compile(r"\b(sin|cos)\(([^()]*)\)")
 _CALL = re.compile(r"\b([A-Za-z_]\w*)\s*\(")
 _NAME = re.compile(r"\b[A-Za-z_]\w*\b")
 _V = "symne_v4"
+
+#: The values of ``$SYMNE_BATCH_KERNELS``: ``vector`` (default) or ``portable`` (no vector code).
+KERNEL_MODES = ("vector", "portable")
+
+
+def kernel_mode() -> str:
+    """``$SYMNE_BATCH_KERNELS`` (``vector`` when unset): how the batch kernels are to be built."""
+    text = os.environ.get("SYMNE_BATCH_KERNELS", "").strip() or KERNEL_MODES[0]
+    if text not in KERNEL_MODES:
+        raise ArgumentError(f"SYMNE_BATCH_KERNELS: expected 'vector' or 'portable', got {text!r}")
+    return text
 
 
 def _function_body(c_text: str, c_name: str, arguments) -> list[str] | None:
@@ -116,7 +135,7 @@ _COMMON = r"""
 /* ---- Batch kernels: four states per vector, batches split over threads (symne/compiled/vector.py).
    Each state's numbers are those of the single-state function, bit for bit. ---- */
 #include <stddef.h>
-#if (defined(__unix__) || defined(__APPLE__)) && !defined(SYMNE_NO_THREADS)
+@PORTABLE@#if (defined(__unix__) || defined(__APPLE__)) && !defined(SYMNE_NO_THREADS)
 #include <pthread.h>
 #define SYMNE_THREADS 1
 #endif
@@ -144,6 +163,17 @@ static inline SYMNE_VECTOR_TARGET symne_v4 symne_splat4(double x)
     return v;
 }
 #endif
+
+/* 4 when a batch runs on vectors on this CPU, 1 when it runs state by state. */
+int @PREFIX@_batch_lanes(void)
+{
+#ifdef SYMNE_VECTOR
+    if (SYMNE_VECTOR_OK()) {
+        return @LANES@;
+    }
+#endif
+    return 1;
+}
 
 /* A slice [begin, end) of a batch; args are the routine's input arrays. */
 typedef void (*symne_slice)(size_t begin, size_t end, const double *const *args, double *out);
@@ -209,6 +239,9 @@ static void symne_parallel(symne_slice fn, size_t count, int threads, const doub
     fn(0, count, args, out);
 }
 """
+
+
+_PORTABLE = "#define SYMNE_NO_VECTOR 1 /* SYMNE_BATCH_KERNELS=portable: no vector code */\n"
 
 
 def _routine_code(prefix: str, name: str, arguments, n: int, size: int, body) -> str:
@@ -288,12 +321,15 @@ def _vbatch_prototype(c_name: str, arguments) -> str:
     return f"int {c_name}_vbatch_checked(size_t count, int threads, {params}double *out)"
 
 
-def add_batch_kernels(files: dict[str, str], prefix: str, n: int, routines) -> list[str]:
+def add_batch_kernels(files: dict[str, str], prefix: str, n: int, routines, mode="vector") -> list[str]:
     """Append the batch kernels to a generated package's C source and cffi declarations, in place.
 
-    ``routines`` are the package's :class:`~symne.codegen.routines.Routine` objects.  Returns the
-    names of the routines whose kernel is vectorised (the others loop over the scalar function).
+    ``routines`` are the package's :class:`~symne.codegen.routines.Routine` objects; ``mode`` one of
+    :data:`KERNEL_MODES` (``portable``: no vector code).  Returns the names of the routines whose
+    kernel is vectorised (the others loop over the scalar function).
     """
+    if mode not in KERNEL_MODES:
+        raise ValueError(f"mode: expected one of {KERNEL_MODES}, got {mode!r}")
     source, build = f"{prefix}_dynamics.c", "build.py"
     if CDEF_MARKER not in files[build]:
         raise RuntimeError(f"symne.compiled.vector: no {CDEF_MARKER.strip()!r} in the generated build.py")
@@ -301,13 +337,16 @@ def add_batch_kernels(files: dict[str, str], prefix: str, n: int, routines) -> l
         _COMMON.replace("@X86_TARGET@", KERNEL_CHOICES["x86_target"])
         .replace("@MIN_STATES@", str(KERNEL_CHOICES["min_states_per_thread"]))
         .replace("@MAX_THREADS@", str(KERNEL_CHOICES["max_threads"]))
+        .replace("@LANES@", str(KERNEL_CHOICES["lanes"]))
+        .replace("@PREFIX@", prefix)
+        .replace("@PORTABLE@", _PORTABLE if mode == "portable" else "")
     )
-    code, declarations, vectorised = [common], [], []
+    code, declarations, vectorised = [common], [f"int {prefix}_batch_lanes(void);\n"], []
     for r in routines:
         arguments = list(r.spec.arguments)
         lines = _function_body(files[source], f"{prefix}_{r.spec.name}", arguments)
         body = None if lines is None else vector_body(lines, arguments)
-        if body is not None:
+        if body is not None and mode == "vector":
             vectorised.append(r.spec.name)
         code.append(_routine_code(prefix, r.spec.name, arguments, n, _size(r), body))
         declarations.append(_vbatch_prototype(f"{prefix}_{r.spec.name}", arguments) + ";\n")
