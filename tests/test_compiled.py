@@ -206,8 +206,9 @@ def test_two_processes_building_at_once_both_succeed(tmp_path):
         assert run.returncode == 0, err
         outputs.append(json.loads(out))
     assert outputs[0]["M"] == outputs[1]["M"] and outputs[0]["backend"] == "c"
-    entries = list((tmp_path / "compiled").iterdir())
+    entries = [p for p in (tmp_path / "compiled").iterdir() if p.is_dir()]  # and each entry's .lock file
     assert len(entries) == 1 and sorted(p.name for p in entries[0].iterdir()) == ["c"]
+    assert store.lock_path(entries[0]).is_file()
     assert not list(tmp_path.rglob(".tmp-*")) and not list(tmp_path.rglob(".build-*"))
     assert probe(tmp_path)["warnings"] == []
 

@@ -162,13 +162,14 @@ def _entry(robot, variant, key, directory, temp) -> bool:
 
 def _generate(robot, variant, targets, kernels="vector") -> dict[str, str]:
     from ..codegen.render import PackageMeta, render_package
-    from . import routines, vector
+    from . import observer, routines, vector
 
     meta = PackageMeta.of(robot, variant, True, targets)
     derived = routines.derive(robot, variant)
     files = render_package(meta, derived)
     if "c" in targets:
         vector.add_batch_kernels(files, meta.prefix, robot.dof, derived, mode=kernels)
+        observer.add_observer_run(files, meta.prefix)
     return files
 
 

@@ -18,6 +18,7 @@ from ..dynamics import check_states, not_finite
 from ..errors import ArgumentError
 from ..variants import SKEW_CONSISTENT, Variant
 from . import names as R  # noqa: N812
+from .observer import observer_class
 
 _F64 = np.dtype(np.float64)
 _ndarray = np.ndarray
@@ -100,7 +101,7 @@ class CompiledDynamics:
         self._calls = {name: self._make(name, package, _arguments(name)) for name in package.FUNCTIONS}
         if self._engine is not None and self._engine.observer is not None:
             #: The momentum observer's whole step in C (see symne.MomentumObserver).
-            self.MomentumObserver = self._engine.observer
+            self.MomentumObserver = observer_class(self._engine, self._threads)
         # The fixed-argument methods, bound once: no method lookup or dispatch per call.
         for method, routine in (
             ("mass_matrix", "mass_matrix"),
