@@ -8,16 +8,19 @@ Measured in one run (issue 11's targets):
 
 * ``symne.compile`` of the dense 7-joint URDF arm ``benchmarks/data/dense7.urdf`` in a new process,
   with an empty cache (cold: generate, print, compile with gcc) and again (warm: load the build);
-  target < 10 s cold, < 0.5 s warm.
-* one state from Python, on dense7 and lwr3: ``coriolis_transpose_qd``, ``mass_matrix``, ``rnea`` and
-  ``passivity_torque`` of the compiled robot against Pinocchio (``computeCoriolisMatrix(...).T @ qd``,
-  ``crba``, ``rnea``, ``rnea`` at zero velocity plus ``computeCoriolisMatrix(...) @ qd_r``), on the model
+  target < 10 s cold, < 0.5 s warm (wall time; the CPU time of the process and its gcc beside it,
+  which the machine's other jobs disturb less).
+* one state from Python, on dense7, lwr3 and the panda and xarm7 URDF arms of example-robot-data:
+  ``coriolis_transpose_qd``, ``mass_matrix``, ``rnea`` and ``passivity_torque`` of the compiled robot
+  against Pinocchio (``computeCoriolisMatrix(...).T @ qd``, ``crba``, ``rnea``, ``rnea`` at zero
+  velocity plus ``computeCoriolisMatrix(...) @ qd_r``), on the model
   :func:`symne.interop.pinocchio.to_pinocchio` builds; target: within 2x of Pinocchio.
 * 100 000 states of ``coriolis_transpose_qd`` in one compiled call against a Python loop over
   Pinocchio, on one thread and on every CPU (``CompiledDynamics.threads``), with the generated
-  package's scalar loop beside them; target >= 10x.
-* the momentum observer's batched residual over a 10 s log at 1 kHz with ``backend="auto"``; target
-  >= 4 M samples/s.
+  package's scalar loop beside them; target >= 10x on every robot.
+* the momentum observer's batched residual over a 10 s log at 1 kHz with ``backend="auto"`` (its
+  terms on the batch kernels, symne/compiled/observer.py), the generated scalar run beside it;
+  target >= 4 M samples/s.
 
 Every compiled result is checked against Pinocchio or the numeric API before it is timed.  Single
 calls are the best of 31 rounds of 1000 calls, ours and Pinocchio's taking turns (the machine is
@@ -62,6 +65,7 @@ def compile_times(robot_file: Path) -> dict:
         env.pop("SYMNE_BUILD_DIR", None)
         out = {}
         for label in ("cold", "warm"):
+            before = _children_cpu()
             result = subprocess.run(
                 [sys.executable, "-c", COMPILE_PROBE, str(robot_file)],
                 env=env,
@@ -71,7 +75,11 @@ def compile_times(robot_file: Path) -> dict:
             )
             imported, compiled, backend = result.stdout.split()
             assert backend == "c", result.stderr
-            out[label] = {"compile_s": float(compiled), "import_symne_s": float(imported)}
+            out[label] = {
+                "compile_s": float(compiled),
+                "import_symne_s": float(imported),
+                "process_cpu_s": _children_cpu() - before,  # the whole process, gcc included
+            }
         return out
 
 
@@ -238,7 +246,38 @@ def observer(robot) -> dict:
         obs.run(q, qd, u)
 
     seconds = _median_cpu(run, 7)
-    return {"samples": len(t), "backend": type(obs.backend).__name__, "samples_per_s": len(t) / seconds}
+    # The generated class's own run, which steps sample by sample (what "auto" ran before).
+    scalar = type(obs._compiled).__mro__[1](50.0, 1e-3)
+    obs.reset()
+    assert np.array_equal(scalar.run(q, qd, u), obs.run(q, qd, u).residual)
+
+    def run_scalar():
+        scalar.reset()
+        scalar.run(q, qd, u)
+
+    scalar_seconds = _median_cpu(run_scalar, 7)
+    return {
+        "samples": len(t),
+        "backend": type(obs.backend).__name__,
+        "samples_per_s": len(t) / seconds,
+        "scalar_run_samples_per_s": len(t) / scalar_seconds,
+    }
+
+
+#: The robots of the single-state and batch measures (issue 11: lwr3, panda, xarm7 and a dense arm).
+ROBOTS = ("dense7", "lwr3", "panda", "xarm7")
+
+
+def load(name: str):
+    """dense7 from benchmarks/data, lwr3 built in, the others from example-robot-data."""
+    if name == "dense7":
+        return symne.load_robot(str(DENSE7))
+    if name == "lwr3":
+        return symne.load_robot(name)
+    from symne.interop.example_robots import ARMS, arm_path
+
+    (arm,) = [a for a in ARMS if a.name == name]
+    return symne.load_robot(str(arm_path(arm)), **arm.options())
 
 
 def main(argv=None) -> int:
@@ -249,8 +288,8 @@ def main(argv=None) -> int:
     pin = import_pinocchio()
     report = {"machine": machine(), "load_average_at_start": os.getloadavg()[0]}
     report.update(compile_dense7=compile_times(DENSE7), robots={})
-    for name in ("dense7", "lwr3"):
-        robot = symne.load_robot(str(DENSE7) if name == "dense7" else name)
+    for name in ROBOTS:
+        robot = load(name)
         dyn = symne.compile(robot, fallback=False)
         if name == "dense7":
             report["kernel_compile_dense7"] = kernel_compile_cost(dyn)
@@ -278,7 +317,10 @@ def render(report: dict) -> str:
         "compile of benchmarks/data/dense7.urdf, new process:",
     ]
     for label, row in report["compile_dense7"].items():
-        lines.append(f"  {label:5s} {row['compile_s']:.2f} s (import symne {row['import_symne_s']:.2f} s)")
+        lines.append(
+            f"  {label:5s} {row['compile_s']:.2f} s (import symne {row['import_symne_s']:.2f} s); "
+            f"the process and gcc {row['process_cpu_s']:.2f} s CPU"
+        )
     k = report["kernel_compile_dense7"]
     lines.append(
         f"  gcc on the C alone: {k['with_kernels_s']:.2f} s CPU, {k['without_kernels_s']:.2f} s without the "
@@ -305,7 +347,8 @@ def render(report: dict) -> str:
     lines += [
         "",
         f"observer, batched residual, lwr3, backend='auto' ({o['backend']}): "
-        f"{o['samples_per_s'] / 1e6:.1f} M samples/s over {o['samples']} samples",
+        f"{o['samples_per_s'] / 1e6:.1f} M samples/s over {o['samples']} samples (CPU time); "
+        f"the generated scalar run {o['scalar_run_samples_per_s'] / 1e6:.1f} M samples/s",
     ]
     return "\n".join(lines)
 
