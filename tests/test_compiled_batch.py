@@ -225,33 +225,28 @@ def test_the_observer_log_run_on_the_kernels_has_the_bits_of_the_scalar_run(torq
     scalar = fast.__mro__[1]  # the generated class, whose run steps sample by sample
     assert fast is not scalar and fast.run is not scalar.run
     rng = np.random.default_rng(21)
-    count = 2 * 4096 + 2 * 2048 + 3  # whole blocks, a block split over threads, a remainder
+    count = 5 * 1024 + 3  # whole blocks of 1024 samples and a remainder
     Q, QD, U = rng.uniform(-2.0, 2.0, size=(3, count, 7))
     options = {"thresholds": 0.5, "torque_input": torque_input}
     want = scalar(30.0, 1e-3, **options).run(Q, QD, U)
-    try:
-        for threads in (1, 2, 3):
-            dyn.threads = threads
-            obs = fast(30.0, 1e-3, **options)
-            assert np.array_equal(obs.run(Q, QD, U), want), threads
-            assert obs.samples_seen == count
-            assert obs.above == int(np.count_nonzero(np.abs(want[-1]) > 0.5))
-        obs = fast(30.0, 1e-3, **options)  # a log in pieces continues where it stopped
-        pieces = [obs.run(Q[a:b], QD[a:b], U[a:b]) for a, b in ((0, 5000), (5000, 5001), (5001, count))]
-        assert np.array_equal(np.vstack(pieces), want)
-        assert obs.run(Q[:0], QD[:0], U[:0]).shape == (0, 7)
-    finally:
-        dyn.threads = default_threads()
+    obs = fast(30.0, 1e-3, **options)
+    assert np.array_equal(obs.run(Q, QD, U), want)
+    assert obs.samples_seen == count
+    assert obs.above == int(np.count_nonzero(np.abs(want[-1]) > 0.5))
+    obs = fast(30.0, 1e-3, **options)  # a log in pieces continues where it stopped
+    pieces = [obs.run(Q[a:b], QD[a:b], U[a:b]) for a, b in ((0, 1500), (1500, 1501), (1501, count))]
+    assert np.array_equal(np.vstack(pieces), want)
+    assert obs.run(Q[:0], QD[:0], U[:0]).shape == (0, 7)
 
 
 def test_the_observer_log_run_refuses_a_nan_and_keeps_its_state():
     dyn = symne.compile("lwr3", fallback=False)
     rng = np.random.default_rng(2)
-    Q, QD, U = rng.uniform(-1.0, 1.0, size=(3, 6000, 7))
+    Q, QD, U = rng.uniform(-1.0, 1.0, size=(3, 3000, 7))
     obs = dyn.MomentumObserver(10.0, 1e-3)
     first = obs.run(Q[:10], QD[:10], U[:10])
-    QD[4500, 3] = np.nan
-    with pytest.raises(ValueError, match=r"^sample 4490: the residual or the torque is not finite"):
+    QD[2500, 3] = np.nan  # in the third block of the run
+    with pytest.raises(ValueError, match=r"^sample 2490: the residual or the torque is not finite"):
         obs.run(Q[10:], QD[10:], U[10:])
     assert obs.samples_seen == 10 and np.array_equal(obs.residual, first[-1])
     with pytest.raises(ValueError, match=r"^Q, QD, U: expected the same number of samples"):

@@ -101,7 +101,7 @@ class CompiledDynamics:
         self._calls = {name: self._make(name, package, _arguments(name)) for name in package.FUNCTIONS}
         if self._engine is not None and self._engine.observer is not None:
             #: The momentum observer's whole step in C (see symne.MomentumObserver).
-            self.MomentumObserver = observer_class(self._engine, self._threads)
+            self.MomentumObserver = observer_class(self._engine)
         # The fixed-argument methods, bound once: no method lookup or dispatch per call.
         for method, routine in (
             ("mass_matrix", "mass_matrix"),

@@ -3,9 +3,11 @@
 The generated C's ``P_momentum_observer_run`` steps sample by sample, each step computing that
 sample's ``[p, beta]`` with the scalar ``observer_terms`` and then the recurrence of the residual.  Only
 the recurrence is sequential: the terms of every sample are independent.  This module adds, beside it,
-``P_momentum_observer_vrun(obs, count, threads, q, qd, u, r)`` that computes the terms of a block of
-samples with the batch kernel of ``observer_terms`` (:mod:`symne.compiled.vector`: 4-lane vectors, the
-block split over threads) and then runs the step on them.  The step is the generated one, taken from
+``P_momentum_observer_vrun(obs, count, q, qd, u, r)`` that computes the terms of a block of samples
+with the batch kernel of ``observer_terms`` (:mod:`symne.compiled.vector`: 4-lane vectors) and then runs
+the step on them.  On one thread: a block takes well under a millisecond, and on this project's shared
+2-core machine a second thread cost more CPU time (and, when the machine was busy, wall time) than it
+saved.  The step is the generated one, taken from
 the C text with its ``observer_terms`` call replaced by a copy of the given terms; the kernel gives
 each sample the bits of the scalar call, so the residuals are those of ``P_momentum_observer_run``,
 bit for bit (tests/test_compiled_batch.py checks it).  Where the generated step does not have the
@@ -17,9 +19,9 @@ from __future__ import annotations
 import re
 import sys
 
-#: Samples whose terms are computed per block: 4096 x 2N doubles stay in the L2 cache of most CPUs
-#: for a 7-joint arm (458 kB), and a block is large enough to be split over two threads.
-BLOCK = 4096
+#: Samples whose terms are computed per block: 1024 x 2N doubles (115 kB for a 7-joint arm) stay in
+#: the L2 cache of most CPUs until the step reads them.
+BLOCK = 1024
 
 
 def _step(prefix: str) -> str:
@@ -59,8 +61,8 @@ static int {prefix}_momentum_observer_step_given({prefix}_momentum_observer *obs
 {{
 {body}}}
 
-size_t {prefix}_momentum_observer_vrun({prefix}_momentum_observer *obs, size_t count, int threads,
-    const double *q, const double *qd, const double *u, double *r)
+size_t {prefix}_momentum_observer_vrun({prefix}_momentum_observer *obs, size_t count, const double *q,
+    const double *qd, const double *u, double *r)
 {{
     const {prefix}_momentum_observer saved = *obs;
     const size_t block = count < {BLOCK} ? count : {BLOCK};
@@ -74,7 +76,7 @@ size_t {prefix}_momentum_observer_vrun({prefix}_momentum_observer *obs, size_t c
         const double *args[2];
         args[0] = q + begin * {dof};
         args[1] = qd + begin * {dof};
-        symne_parallel({prefix}_observer_terms_slice, m, threads, args, terms);
+        {prefix}_observer_terms_slice(0, m, args, terms);
         for (k = 0; k < m; ++k) {{
             const size_t at = (begin + k) * {dof};
             if ({prefix}_momentum_observer_step_given(obs, terms + k * 2 * {dof}, u + at, r + at) < 0) {{
@@ -90,7 +92,7 @@ size_t {prefix}_momentum_observer_vrun({prefix}_momentum_observer *obs, size_t c
 """
     files[source] = text + code
     declaration = (
-        f"size_t {prefix}_momentum_observer_vrun({prefix}_momentum_observer *obs, size_t count, int threads, "
+        f"size_t {prefix}_momentum_observer_vrun({prefix}_momentum_observer *obs, size_t count, "
         "const double *q, const double *qd, const double *u, double *r);\n"
     )
     head, marker, rest = files[build].partition('\nCDEF = """\n')
@@ -102,11 +104,10 @@ size_t {prefix}_momentum_observer_vrun({prefix}_momentum_observer *obs, size_t c
     return True
 
 
-def observer_class(engine, threads):
+def observer_class(engine):
     """The generated ``MomentumObserver`` class, with :meth:`run` on ``P_momentum_observer_vrun``.
 
-    ``threads`` is the one-item list of the compiled robot's thread count.  The class is returned as it
-    is when the extension has no ``vrun``.
+    The class is returned as it is when the extension has no ``vrun``.
     """
     base = engine.observer
     vrun = getattr(engine.lib, f"{engine.c_prefix}_momentum_observer_vrun", None)
@@ -134,7 +135,7 @@ def observer_class(engine, threads):
             R = module._empty((count, module.DOF))
             if count:
                 arrays = [buffer(double, a) for a in (Q, QD, U, R)]
-                done = vrun(self._state, count, threads[0], *arrays)
+                done = vrun(self._state, count, *arrays)
                 if done < count:
                     raise ValueError(
                         f"sample {done}: the residual or the torque is not finite; the observer is unchanged"
