@@ -19,7 +19,8 @@ Measured in one run (issue 11's targets):
   Pinocchio, on one thread and on every CPU (``CompiledDynamics.threads``), with the generated
   package's scalar loop beside them; target >= 10x on every robot.
 * the momentum observer's batched residual over a 10 s log at 1 kHz with ``backend="auto"`` (its
-  terms on the batch kernels, symne/compiled/observer.py), the generated scalar run beside it;
+  terms on the batch kernels, symne/compiled/observer.py), the generated scalar run beside it, taking
+  turns, in CPU time;
   target >= 4 M samples/s.
 
 Every compiled result is checked against Pinocchio or the numeric API before it is timed.  Single
@@ -222,15 +223,6 @@ def batched(robot, dyn, pin, count: int, rounds: int = 5) -> dict:
     }
 
 
-def _median_cpu(fn, rounds: int) -> float:
-    times = []
-    for _ in range(rounds + 1):
-        start = time.process_time()
-        fn()
-        times.append(time.process_time() - start)
-    return float(np.median(times[1:]))
-
-
 def observer(robot) -> dict:
     from symne.control.scenarios import default_trajectory
 
@@ -241,21 +233,18 @@ def observer(robot) -> dict:
     library = symne.MomentumObserver(robot, gains=50.0, dt=1e-3, backend=None)
     assert relative_error(obs.run(q, qd, u).residual, library.run(q, qd, u).residual) < 1e-8
 
-    def run():
-        obs.reset()
-        obs.run(q, qd, u)
-
-    seconds = _median_cpu(run, 7)
     # The generated class's own run, which steps sample by sample (what "auto" ran before).
     scalar = type(obs._compiled).__mro__[1](50.0, 1e-3)
     obs.reset()
     assert np.array_equal(scalar.run(q, qd, u), obs.run(q, qd, u).residual)
-
-    def run_scalar():
-        scalar.reset()
-        scalar.run(q, qd, u)
-
-    scalar_seconds = _median_cpu(run_scalar, 7)
+    times = {"kernels": [], "scalar": []}
+    for _ in range(8):  # taking turns; the first round warms up
+        for label, observer_ in (("kernels", obs), ("scalar", scalar)):
+            observer_.reset()
+            start = time.process_time()
+            observer_.run(q, qd, u)
+            times[label].append(time.process_time() - start)
+    seconds, scalar_seconds = (float(np.median(times[k][1:])) for k in ("kernels", "scalar"))
     return {
         "samples": len(t),
         "backend": type(obs.backend).__name__,
