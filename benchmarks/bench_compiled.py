@@ -233,10 +233,12 @@ def observer(robot) -> dict:
     library = symne.MomentumObserver(robot, gains=50.0, dt=1e-3, backend=None)
     assert relative_error(obs.run(q, qd, u).residual, library.run(q, qd, u).residual) < 1e-8
 
-    # The generated class's own run, which steps sample by sample (what "auto" ran before).
-    scalar = type(obs._compiled).__mro__[1](50.0, 1e-3)
+    # Before: the same observer on the generated class's own run, which steps sample by sample.
+    scalar = symne.MomentumObserver(robot, gains=50.0, dt=1e-3)
+    scalar._compiled = type(obs._compiled).__mro__[1](scalar.gains, scalar.dt)
+    assert type(scalar._compiled).run is not type(obs._compiled).run
     obs.reset()
-    assert np.array_equal(scalar.run(q, qd, u), obs.run(q, qd, u).residual)
+    assert np.array_equal(scalar.run(q, qd, u).residual, obs.run(q, qd, u).residual)
     times = {"kernels": [], "scalar": []}
     for _ in range(8):  # taking turns; the first round warms up
         for label, observer_ in (("kernels", obs), ("scalar", scalar)):
