@@ -405,11 +405,10 @@ def harness_source() -> str:
     return _HARNESS.replace("@MAGIC@", _MODEL_MAGIC).replace("@OVERHEAD@", OVERHEAD).replace("@NAMES@", names)
 
 
-def cases_source(header: str | None, cases: list[SymneCase]) -> str:
+def cases_source(headers: tuple[str, ...], cases: list[SymneCase]) -> str:
     """The C wrappers ``symne_case_*`` the harness calls: one ``switch`` over the generated functions."""
     lines = ["/* symne bench: the generated functions the Pinocchio harness times. */", "#include <stddef.h>"]
-    if header:
-        lines.append(f'#include "{header}"')
+    lines += [f'#include "{h}"' for h in headers]
     names = ", ".join(f'"{c.key}"' for c in cases) or "0"
     sizes = ", ".join(str(c.size) for c in cases) or "0"
     lines += [
@@ -474,7 +473,7 @@ def build_harness(
     name: str,
     cases: list[SymneCase],
     sources: tuple[Path, ...] = (),
-    header: Path | None = None,
+    headers: tuple[Path, ...] = (),
     mode: str = "headers",
     timeout: float = 1800.0,
 ) -> Path:
@@ -493,13 +492,19 @@ def build_harness(
     folder = work / name
     folder.mkdir(parents=True, exist_ok=True)
     wrappers = folder / "symne_cases.c"
-    wrappers.write_text(cases_source(header.name if header else None, cases), encoding="utf-8")
-    includes = [f"-I{header.parent}"] if header else []
+    wrappers.write_text(cases_source(tuple(h.name for h in headers), cases), encoding="utf-8")
+    includes = [f"-I{d}" for d in dict.fromkeys(h.parent for h in headers)]
     objects = [str(pin_obj)]
-    for src in (*sources, wrappers):
-        obj = folder / (src.stem + ".o")
-        _run([cc, *CFLAGS, *includes, "-c", str(src), "-o", str(obj)], timeout, f"compiling {src.name}")
+    for src in sources:  # beside its source: a second harness of the same robot reuses it
+        obj = src.with_suffix(".bench.o")
+        if not obj.is_file():
+            tmp = obj.with_suffix(".tmp")
+            _run([cc, *CFLAGS, *includes, "-c", str(src), "-o", str(tmp)], timeout, f"compiling {src.name}")
+            tmp.replace(obj)
         objects.append(str(obj))
+    obj = folder / "symne_cases.o"
+    _run([cc, *CFLAGS, *includes, "-c", str(wrappers), "-o", str(obj)], timeout, "compiling the wrappers")
+    objects.append(str(obj))
     exe = folder / "harness"
     libs = [f"-L{prefix.lib}", "-lpinocchio_default", f"-Wl,-rpath,{prefix.lib}"] if mode == "library" else []
     _run([compiler_, *objects, "-o", str(exe), *libs, "-lm"], timeout, "linking the harness")
