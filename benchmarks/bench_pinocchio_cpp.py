@@ -8,7 +8,8 @@ For each robot (the dense random 7R chain of ``bench_christoffel.py``, lwr3, the
   ``computeGeneralizedGravity``, header-only and compiled here with ``-O3 -march=native``;
 * symne's generated C of the same quantities (``coriolis_matrix_christoffel`` by the route ``symne codegen``
   takes by default, the recursion; on the 7R chain also the closed form, the paper's comparison route),
-  compiled with the same flags as separate objects.
+  compiled with the same flags as separate objects; and the recursion's ``C`` once more compiled with the
+  C loop's own flags (``-O2``, :mod:`symne.bench.c_loop`).
 
 Every call runs on precomputed random states (16, cycled), none built inside the loop.  Before timing the
 program prints each case's output at three check states: the script requires Pinocchio's C++ and symne's
@@ -40,6 +41,7 @@ sys.path.insert(0, str(ROOT))
 
 import symne  # noqa: E402
 from symne.bench import pinocchio_cpp as pc  # noqa: E402
+from symne.bench.c_loop import CFLAGS as C_LOOP_CFLAGS  # noqa: E402
 from symne.bench.chains import random_dh_robot  # noqa: E402
 from symne.bench.runner import machine_info  # noqa: E402
 from symne.codegen import generate_package  # noqa: E402
@@ -62,6 +64,7 @@ QUANTITIES = (
     ("g", "pinocchio computeGeneralizedGravity", "g", "gravity_torques", "q", 0),
 )
 CLOSED_FORM = "chr closed form"
+O2 = "chr -O2"
 
 
 def say(text):
@@ -141,6 +144,7 @@ def check(robot, model, results: dict, check_states, keys) -> dict:
                 f"{quantity}: symne C vs pinocchio C++",
                 err(results[key].outputs[s], results[pin_case].outputs[s]),
             )
+        note("C -O2: symne C vs pinocchio C++", err(results[O2].outputs[s], C_pin.ravel()))
         if CLOSED_FORM in keys:
             note(
                 "C closed form: symne C vs pinocchio C++", err(results[CLOSED_FORM].outputs[s], C_pin.ravel())
@@ -177,6 +181,14 @@ def run_robot(name: str, work: Path, modes, repeat: int, min_time: float, closed
         cases.append(
             pc.SymneCase(CLOSED_FORM, f"{cf_prefix}_coriolis_matrix_christoffel", ("q", "qd"), n * n)
         )
+    # The same recursion route once more under another name, compiled with the C loop's flags
+    # (symne.bench.c_loop: -O2, no -march=native), to show what the flags are worth.
+    o2_source, o2_header, o2_prefix, _ = generate(
+        dataclasses.replace(robot, name=f"{robot.name}_o2"), work / f"{name}_o2_pkg", "recursion"
+    )
+    sources.append(o2_source)
+    headers.append(o2_header)
+    cases.append(pc.SymneCase(O2, f"{o2_prefix}_coriolis_matrix_christoffel", ("q", "qd"), n * n))
     model = to_pinocchio(robot)
     pc.write_model(model, work / f"{name}_model.txt")
     timing_states, check_states = states(robot, seed=1)
@@ -185,7 +197,15 @@ def run_robot(name: str, work: Path, modes, repeat: int, min_time: float, closed
     for mode in modes:
         say(f"{name}: building the harness (Pinocchio {mode})")
         t = time.perf_counter()
-        exe = pc.build_harness(work, f"{name}_{mode}", cases, tuple(sources), tuple(headers), mode=mode)
+        exe = pc.build_harness(
+            work,
+            f"{name}_{mode}",
+            cases,
+            tuple(sources),
+            tuple(headers),
+            mode=mode,
+            source_cflags={o2_source: C_LOOP_CFLAGS},
+        )
         build_seconds = time.perf_counter() - t
         say(f"{name}: timing (Pinocchio {mode}, {repeat} interleaved repeats)")
         results = pc.run_harness(
@@ -217,7 +237,8 @@ def table(result: dict) -> str:
         f"(the library build: the wheel's own code); ns per call, best of {result['repeat']} repeats "
         "(median); ratio = Pinocchio / symne (> 1: symne faster)",
         "symne's coriolis_matrix_christoffel: the route symne codegen takes by default (NE* with every bit "
-        "1/2, the recursion); 'closed form' = --christoffel closed-form",
+        "1/2, the recursion); 'closed form' = --christoffel closed-form; 'symne at -O2' = the same "
+        f"recursion C compiled with the C loop's flags ({' '.join(C_LOOP_CFLAGS)}, symne.bench.c_loop)",
     ]
     for r in result["robots"]:
         lines += ["", f"{r['robot']} ({r['dof']} joints): C source {r['c_source_bytes'] / 1000:.0f} kB"]
@@ -226,8 +247,9 @@ def table(result: dict) -> str:
             lines.append(f"  {MODE_LABEL[mode]} (loop overhead {best[pc.OVERHEAD]:.0f} ns)")
             lines.append(f"    {'quantity':<18} {'symne C':>18} {'Pinocchio C++':>18} {'ratio':>7}")
             rows = [(q, pin_case, key) for q, pin_case, key, *_ in QUANTITIES]
+            rows.insert(1, ("C, symne at -O2", "pinocchio computeCoriolisMatrix", O2))
             if CLOSED_FORM in best:
-                rows.insert(1, ("C, closed form", "pinocchio computeCoriolisMatrix", CLOSED_FORM))
+                rows.insert(2, ("C, closed form", "pinocchio computeCoriolisMatrix", CLOSED_FORM))
             for quantity, pin_case, key in rows:
                 s = f"{best[key]:8.0f} ({median[key]:.0f})"
                 p = f"{best[pin_case]:8.0f} ({median[pin_case]:.0f})"

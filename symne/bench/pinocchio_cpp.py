@@ -476,8 +476,12 @@ def build_harness(
     headers: tuple[Path, ...] = (),
     mode: str = "headers",
     timeout: float = 1800.0,
+    source_cflags: dict[Path, tuple[str, ...]] | None = None,
 ) -> Path:
     """Link the harness with ``cases`` from the generated C ``sources``; return the program's path.
+
+    Each source is compiled with :data:`CFLAGS`, or with ``source_cflags[source]`` where given (for
+    example :data:`symne.bench.c_loop.CFLAGS`, the C loop's own).
 
     Raises
     ------
@@ -499,7 +503,8 @@ def build_harness(
         obj = src.with_suffix(".bench.o")
         if not obj.is_file():
             tmp = obj.with_suffix(".tmp")
-            _run([cc, *CFLAGS, *includes, "-c", str(src), "-o", str(tmp)], timeout, f"compiling {src.name}")
+            flags = (source_cflags or {}).get(src, CFLAGS)
+            _run([cc, *flags, *includes, "-c", str(src), "-o", str(tmp)], timeout, f"compiling {src.name}")
             tmp.replace(obj)
         objects.append(str(obj))
     obj = folder / "symne_cases.o"
