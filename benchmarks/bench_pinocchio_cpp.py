@@ -14,8 +14,9 @@ For each robot (the dense random 7R chain of ``bench_christoffel.py``, lwr3, the
 Every call runs on precomputed random states (16, cycled), none built inside the loop.  Before timing the
 program prints each case's output at three check states: the script requires Pinocchio's C++ and symne's
 C to agree (C matrices to 1e-10; Pinocchio's ``C`` is the Christoffel one), and Pinocchio's C++ to agree
-with Python's Pinocchio and symne's numeric API.  With ``--library`` a second program calls the wheel's
-precompiled ``libpinocchio_default`` (what the Python bindings call) instead, again beside symne's C.
+with Python's Pinocchio and symne's numeric API; it exits 1 if any pair differs.  A second program per
+robot (unless ``--no-library``) calls the wheel's precompiled ``libpinocchio_default`` (what the Python
+bindings call) instead, again beside symne's C.  Ratios compare cases of one program only.
 
     python benchmarks/bench_pinocchio_cpp.py [--robots random7r,lwr3,dense7,panda] [--no-library]
         [--out benchmarks/results/pinocchio-cpp]
