@@ -8,15 +8,20 @@ Measured in one run (issue 11's targets):
 
 * ``symne.compile`` of the dense 7-joint URDF arm ``benchmarks/data/dense7.urdf`` in a new process,
   with an empty cache (cold: generate, print, compile with gcc) and again (warm: load the build);
-  target < 10 s cold, < 0.5 s warm.
-* one state from Python, on dense7 and lwr3: ``coriolis_transpose_qd``, ``mass_matrix``, ``rnea`` and
-  ``passivity_torque`` of the compiled robot against Pinocchio (``computeCoriolisMatrix(...).T @ qd``,
-  ``crba``, ``rnea``, ``rnea`` at zero velocity plus ``computeCoriolisMatrix(...) @ qd_r``), on the model
+  target < 10 s cold, < 0.5 s warm (wall time; the CPU time of the process and its gcc beside it,
+  which the machine's other jobs disturb less).
+* one state from Python, on dense7, lwr3 and the panda and xarm7 URDF arms of example-robot-data:
+  ``coriolis_transpose_qd``, ``mass_matrix``, ``rnea`` and ``passivity_torque`` of the compiled robot
+  against Pinocchio (``computeCoriolisMatrix(...).T @ qd``, ``crba``, ``rnea``, ``rnea`` at zero
+  velocity plus ``computeCoriolisMatrix(...) @ qd_r``), on the model
   :func:`symne.interop.pinocchio.to_pinocchio` builds; target: within 2x of Pinocchio.
 * 100 000 states of ``coriolis_transpose_qd`` in one compiled call against a Python loop over
-  Pinocchio; target >= 10x.
-* the momentum observer's batched residual over a 10 s log at 1 kHz with ``backend="auto"``; target
-  >= 4 M samples/s.
+  Pinocchio, on one thread and on every CPU (``CompiledDynamics.threads``), with the generated
+  package's scalar loop beside them; target >= 10x on every robot.
+* the momentum observer's batched residual over a 10 s log at 1 kHz with ``backend="auto"`` (its
+  terms on the batch kernels, symne/compiled/observer.py), the generated scalar run beside it, taking
+  turns, in CPU time;
+  target >= 4 M samples/s.
 
 Every compiled result is checked against Pinocchio or the numeric API before it is timed.  Single
 calls are the best of 31 rounds of 1000 calls, ours and Pinocchio's taking turns (the machine is
@@ -61,6 +66,7 @@ def compile_times(robot_file: Path) -> dict:
         env.pop("SYMNE_BUILD_DIR", None)
         out = {}
         for label in ("cold", "warm"):
+            before = _children_cpu()
             result = subprocess.run(
                 [sys.executable, "-c", COMPILE_PROBE, str(robot_file)],
                 env=env,
@@ -70,8 +76,45 @@ def compile_times(robot_file: Path) -> dict:
             )
             imported, compiled, backend = result.stdout.split()
             assert backend == "c", result.stderr
-            out[label] = {"compile_s": float(compiled), "import_symne_s": float(imported)}
+            out[label] = {
+                "compile_s": float(compiled),
+                "import_symne_s": float(imported),
+                "process_cpu_s": _children_cpu() - before,  # the whole process, gcc included
+            }
         return out
+
+
+def kernel_compile_cost(dyn, rounds: int = 2) -> dict:
+    """gcc's CPU time on the robot's generated C with and without the batch kernels
+    (symne/compiled/vector.py), same flags as the package build, taking turns: what the kernels add to
+    a cold compile (CPU time, which the machine's other jobs disturb less than wall time)."""
+    import shlex
+
+    build = dyn._engine.package.build
+    source = next(Path(dyn.path).glob("*_dynamics.c")).read_text()
+    marker = source.index("/* ---- Batch kernels")
+    command, _ = build.compiler()
+    out = {"without_kernels_s": [], "with_kernels_s": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in build.HERE.glob("*.h"):
+            (Path(tmp) / name.name).write_bytes(name.read_bytes())
+        files = {"without_kernels_s": source[:marker], "with_kernels_s": source}
+        for label, text in files.items():
+            (Path(tmp) / f"{label}.c").write_text(text)
+        for _ in range(rounds):
+            for label in files:
+                args = [*shlex.split(command), *build.COMPILE_ARGS, "-fPIC", "-c", f"{label}.c", "-o", "x.o"]
+                before = _children_cpu()
+                subprocess.run(args, cwd=tmp, check=True)
+                out[label].append(_children_cpu() - before)
+    return {label: min(times) for label, times in out.items()}
+
+
+def _children_cpu() -> float:
+    import resource
+
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def best_calls(ours, theirs, number=1000, rounds=31) -> tuple[float, float]:
@@ -120,27 +163,64 @@ def single_state(robot, dyn, pin) -> dict:
     return out
 
 
-def batched(robot, dyn, pin, count: int) -> dict:
+def batched(robot, dyn, pin, count: int, rounds: int = 5) -> dict:
+    """One batch of ``count`` states: the compiled call on one thread and on every CPU, the scalar loop
+    of the generated package (what a batch was before the vector kernels), and a Python loop over
+    Pinocchio, taking turns each round.
+
+    One thread is timed in CPU time (the process's, so other jobs on the machine count less); the
+    threaded call in wall time, against Pinocchio's wall time of the same rounds: its ratio depends on
+    how many cores are free.
+    """
     model = to_pinocchio(robot)
     data = model.createData()
     rng = np.random.default_rng(5)
     q = rng.uniform(-np.pi, np.pi, (count, robot.dof))
     qd = rng.uniform(-2, 2, (count, robot.dof))
+    threads = dyn.threads
     ours = dyn.coriolis_transpose_qd(q, qd)
     theirs = pinocchio_loop(pin, model, data, q, qd)
     assert relative_error(ours, theirs) < TOLERANCE
-    t_ours = _median_cpu(lambda: dyn.coriolis_transpose_qd(q, qd), 5)
-    t_pin = _median_cpu(lambda: pinocchio_loop(pin, model, data, q, qd), 3)
-    return {"states": count, "symne_compiled_s": t_ours, "pinocchio_loop_s": t_pin, "speedup": t_pin / t_ours}
+    engine = dyn._engine
+    scalar_loop = engine.function("coriolis_transpose_qd", batch=True)
+    out = np.empty_like(qd)
+    buffers = [engine.ffi.from_buffer(engine.double, a) for a in (q, qd, out)]
+    assert scalar_loop(count, *buffers) == 0 and np.array_equal(out, ours)
 
+    def one_thread():
+        dyn.threads = 1
+        dyn.coriolis_transpose_qd(q, qd)
 
-def _median_cpu(fn, rounds: int) -> float:
-    times = []
-    for _ in range(rounds + 1):
-        start = time.process_time()
-        fn()
-        times.append(time.process_time() - start)
-    return float(np.median(times[1:]))
+    def all_threads():
+        dyn.threads = threads
+        dyn.coriolis_transpose_qd(q, qd)
+
+    routes = {
+        "one_thread": one_thread,
+        "threaded": all_threads,
+        "scalar_loop": lambda: scalar_loop(count, *buffers),
+        "pinocchio_loop": lambda: pinocchio_loop(pin, model, data, q, qd),
+    }
+    cpu = {name: [] for name in routes}
+    wall = {name: [] for name in routes}
+    for _ in range(rounds + 1):  # the first round warms up
+        for name, fn in routes.items():
+            c0, w0 = time.process_time(), time.perf_counter()
+            fn()
+            cpu[name].append(time.process_time() - c0)
+            wall[name].append(time.perf_counter() - w0)
+    dyn.threads = threads
+    cpu = {name: float(np.median(t[1:])) for name, t in cpu.items()}
+    wall = {name: float(np.median(t[1:])) for name, t in wall.items()}
+    return {
+        "states": count,
+        "threads": threads,
+        "cpu_s": cpu,
+        "wall_s": wall,
+        "speedup_one_thread": cpu["pinocchio_loop"] / cpu["one_thread"],
+        "speedup_threaded_wall": wall["pinocchio_loop"] / wall["threaded"],
+        "speedup_scalar_loop": cpu["pinocchio_loop"] / cpu["scalar_loop"],
+    }
 
 
 def observer(robot) -> dict:
@@ -153,12 +233,42 @@ def observer(robot) -> dict:
     library = symne.MomentumObserver(robot, gains=50.0, dt=1e-3, backend=None)
     assert relative_error(obs.run(q, qd, u).residual, library.run(q, qd, u).residual) < 1e-8
 
-    def run():
-        obs.reset()
-        obs.run(q, qd, u)
+    # Before: the same observer on the generated class's own run, which steps sample by sample.
+    scalar = symne.MomentumObserver(robot, gains=50.0, dt=1e-3)
+    scalar._compiled = type(obs._compiled).__mro__[1](scalar.gains, scalar.dt)
+    assert type(scalar._compiled).run is not type(obs._compiled).run
+    obs.reset()
+    assert np.array_equal(scalar.run(q, qd, u).residual, obs.run(q, qd, u).residual)
+    times = {"kernels": [], "scalar": []}
+    for _ in range(8):  # taking turns; the first round warms up
+        for label, observer_ in (("kernels", obs), ("scalar", scalar)):
+            observer_.reset()
+            start = time.process_time()
+            observer_.run(q, qd, u)
+            times[label].append(time.process_time() - start)
+    seconds, scalar_seconds = (float(np.median(times[k][1:])) for k in ("kernels", "scalar"))
+    return {
+        "samples": len(t),
+        "backend": type(obs.backend).__name__,
+        "samples_per_s": len(t) / seconds,
+        "scalar_run_samples_per_s": len(t) / scalar_seconds,
+    }
 
-    seconds = _median_cpu(run, 7)
-    return {"samples": len(t), "backend": type(obs.backend).__name__, "samples_per_s": len(t) / seconds}
+
+#: The robots of the single-state and batch measures (issue 11: lwr3, panda, xarm7 and a dense arm).
+ROBOTS = ("dense7", "lwr3", "panda", "xarm7")
+
+
+def load(name: str):
+    """dense7 from benchmarks/data, lwr3 built in, the others from example-robot-data."""
+    if name == "dense7":
+        return symne.load_robot(str(DENSE7))
+    if name == "lwr3":
+        return symne.load_robot(name)
+    from symne.interop.example_robots import ARMS, arm_path
+
+    (arm,) = [a for a in ARMS if a.name == name]
+    return symne.load_robot(str(arm_path(arm)), **arm.options())
 
 
 def main(argv=None) -> int:
@@ -169,14 +279,17 @@ def main(argv=None) -> int:
     pin = import_pinocchio()
     report = {"machine": machine(), "load_average_at_start": os.getloadavg()[0]}
     report.update(compile_dense7=compile_times(DENSE7), robots={})
-    for name in ("dense7", "lwr3"):
-        robot = symne.load_robot(str(DENSE7) if name == "dense7" else name)
+    for name in ROBOTS:
+        robot = load(name)
         dyn = symne.compile(robot, fallback=False)
+        if name == "dense7":
+            report["kernel_compile_dense7"] = kernel_compile_cost(dyn)
         report["robots"][name] = {
             "single_state": single_state(robot, dyn, pin),
             "batched_coriolis_transpose_qd": batched(robot, dyn, pin, args.states),
         }
     report["observer_lwr3"] = observer(symne.load_robot("lwr3"))
+    report["load_average_at_end"] = os.getloadavg()[0]
     text = render(report)
     print(text)
     if args.json:
@@ -190,27 +303,43 @@ def render(report: dict) -> str:
     lines = [
         f"symne.compile benchmark on {m['machine']}, {m['cpus']} CPUs ({m['processor']}), "
         f"Python {m['python']}, NumPy {m['numpy']}; load average {report['load_average_at_start']:.1f} "
-        "at the start (the machine is shared)",
+        f"at the start, {report['load_average_at_end']:.1f} at the end (the machine is shared)",
         "",
         "compile of benchmarks/data/dense7.urdf, new process:",
     ]
     for label, row in report["compile_dense7"].items():
-        lines.append(f"  {label:5s} {row['compile_s']:.2f} s (import symne {row['import_symne_s']:.2f} s)")
+        lines.append(
+            f"  {label:5s} {row['compile_s']:.2f} s (import symne {row['import_symne_s']:.2f} s); "
+            f"the process and gcc {row['process_cpu_s']:.2f} s CPU"
+        )
+    k = report["kernel_compile_dense7"]
+    lines.append(
+        f"  gcc on the C alone: {k['with_kernels_s']:.2f} s CPU, {k['without_kernels_s']:.2f} s without the "
+        "batch kernels (best of 2, taking turns)"
+    )
     for name, robot in report["robots"].items():
         lines += ["", f"{name}, one state from Python     compiled     Pinocchio   ratio"]
         for call, row in robot["single_state"].items():
             ours, theirs = row["symne_compiled_us"], row["pinocchio_us"]
             lines.append(f"  {call:28s} {ours:7.2f} us {theirs:8.2f} us  {row['ratio']:5.2f}x")
         b = robot["batched_coriolis_transpose_qd"]
-        lines.append(
-            f"  coriolis_transpose_qd, {b['states']} states: compiled {1e3 * b['symne_compiled_s']:.1f} ms, "
-            f"Python loop over Pinocchio {1e3 * b['pinocchio_loop_s']:.0f} ms: {b['speedup']:.0f}x"
-        )
+        cpu, wall = b["cpu_s"], b["wall_s"]
+        pin_cpu, pin_wall = 1e3 * cpu["pinocchio_loop"], 1e3 * wall["pinocchio_loop"]
+        lines += [
+            f"  coriolis_transpose_qd, {b['states']} states in one call, vs a Python loop over Pinocchio:",
+            f"    one thread            {1e3 * cpu['one_thread']:6.1f} ms CPU, Pinocchio {pin_cpu:.0f} ms: "
+            f"{b['speedup_one_thread']:.1f}x",
+            f"    {b['threads']} threads             {1e3 * wall['threaded']:6.1f} ms wall, Pinocchio "
+            f"{pin_wall:.0f} ms: {b['speedup_threaded_wall']:.1f}x",
+            f"    scalar loop (before)  {1e3 * cpu['scalar_loop']:6.1f} ms CPU: "
+            f"{b['speedup_scalar_loop']:.1f}x",
+        ]
     o = report["observer_lwr3"]
     lines += [
         "",
         f"observer, batched residual, lwr3, backend='auto' ({o['backend']}): "
-        f"{o['samples_per_s'] / 1e6:.1f} M samples/s over {o['samples']} samples",
+        f"{o['samples_per_s'] / 1e6:.1f} M samples/s over {o['samples']} samples (CPU time); "
+        f"the generated scalar run {o['scalar_run_samples_per_s'] / 1e6:.1f} M samples/s",
     ]
     return "\n".join(lines)
 

@@ -77,10 +77,22 @@ def compile(  # noqa: A001
         arguments as the numeric API does (a NaN or an infinity is refused), and returns its numbers.
         ``target`` says whether C or NumPy runs them.
 
+    Notes
+    -----
+    Two environment variables steer the C batch calls (neither changes a number: each state of a
+    batch has the bits of the single-state call).  ``$SYMNE_THREADS``: how many threads a large
+    batch is split over (default: the CPUs this process may run on; ``CompiledDynamics.threads``
+    sets it per robot; set 1 when the caller runs its own threads or processes, so that they do
+    not oversubscribe the CPUs).  ``$SYMNE_BATCH_KERNELS=portable``, read here: build without the
+    vector code (GCC's 4-lane vectors, AVX2 on x86), as a compiler or CPU without them gets; a
+    build of its own in the cache.  ``CompiledDynamics.batch_lanes`` says which path runs.
+
     Raises
     ------
     CompileError
         With ``fallback=False``, when the C cannot be built; the message names what is missing.
+    symne.ArgumentError
+        A bad ``variant``, ``target`` or ``$SYMNE_BATCH_KERNELS``/``$SYMNE_THREADS``.
     symne.RobotModelError
         Unknown robot name or a bad robot file.
     """
@@ -88,7 +100,9 @@ def compile(  # noqa: A001
     variant = Variant(variant)
     if target not in ("c", "numpy"):
         raise ArgumentError(f"target: expected 'c' or 'numpy', got {target!r}")
-    key = store.entry_key(robot, variant)
+    from .vector import kernel_mode
+
+    key = store.entry_key(robot, variant, kernels=kernel_mode())
     if not cache_enabled(cache):
         scratch = Path(tempfile.mkdtemp(prefix="symne-compile-"))
         return _build(robot, variant, key, scratch, fallback, target, temp=True)
@@ -96,9 +110,20 @@ def compile(  # noqa: A001
     loaded = _LOADED.get((directory, fallback, target))
     if loaded is not None:
         return loaded
-    result = _build(robot, variant, key, directory, fallback, target)
+    with store.in_use(directory) as use:  # held against pruning until loaded
+        result = _build(robot, variant, key, directory, fallback, target, use=use)
+        if use.wrote:
+            _prune_quietly()
     _LOADED[(directory, fallback, target)] = result
     return result
+
+
+def _prune_quietly() -> None:
+    """The cache's automatic upkeep after a new entry (see cache.prune); it never fails a compile."""
+    try:
+        store.prune()
+    except OSError:
+        pass
 
 
 def cache_enabled(value) -> bool:
@@ -119,40 +144,48 @@ def _notice(message: str) -> None:
     warnings.warn(message, CompileWarning, stacklevel=3)
 
 
-def _entry(robot, variant, key, directory, temp):
-    """Make sure the entry ``directory`` holds the package: checked if cached, else generated."""
+def _entry(robot, variant, key, directory, temp) -> bool:
+    """Make sure the entry ``directory`` holds the package: checked if cached, else generated (True)."""
     if not temp:
         try:
             store.check_entry(directory, key)
-            return
+            return False
         except store.CacheError as e:
             if directory.exists():
                 _notice(f"symne.compile({robot.name}): damaged cache entry rebuilt ({e})")
                 store.remove_entry(directory)
-    files = _generate(robot, variant, key["targets"])
+    files = _generate(robot, variant, key["targets"], key.get("kernels", "vector"))
     if temp:
         directory.mkdir()
         for name, text in files.items():
             (directory / name).write_text(text)
-        return
+        return True
     try:
         store.write_entry(directory, key, files)
     except store.CacheError:  # another process won the race with a damaged entry: replace it once
         store.remove_entry(directory)
         store.write_entry(directory, key, files)
+    return True
 
 
-def _generate(robot, variant, targets) -> dict[str, str]:
+def _generate(robot, variant, targets, kernels="vector") -> dict[str, str]:
     from ..codegen.render import PackageMeta, render_package
-    from . import routines
+    from . import observer, routines, vector
 
-    return render_package(PackageMeta.of(robot, variant, True, targets), routines.derive(robot, variant))
+    meta = PackageMeta.of(robot, variant, True, targets)
+    derived = routines.derive(robot, variant)
+    files = render_package(meta, derived)
+    if "c" in targets:
+        vector.add_batch_kernels(files, meta.prefix, robot.dof, derived, mode=kernels)
+        observer.add_observer_run(files, meta.prefix)
+    return files
 
 
-def _package(robot, variant, key, directory, temp):
+def _package(robot, variant, key, directory, temp, use=None):
     from ..packages import forget_package, import_package
 
-    _entry(robot, variant, key, directory, temp)
+    if _entry(robot, variant, key, directory, temp) and use is not None:
+        use.wrote = True
     name = f"_symne_compiled_{directory.parent.name.rsplit('-', 1)[-1]}_{directory.name}"
     forget_package(name)
     package = import_package(directory, name)
@@ -163,19 +196,21 @@ def _package(robot, variant, key, directory, temp):
     return package, name
 
 
-def _build(robot, variant, key, directory, fallback, target, temp=False) -> CompiledDynamics:
+def _build(robot, variant, key, directory, fallback, target, temp=False, use=None) -> CompiledDynamics:
     """Only the C is generated (printing is most of a cold compile); the NumPy code only if C fails."""
     if target == "numpy":
         reason = "target='numpy' asked for"
     else:
-        package, name = _package(robot, variant, dict(key, targets=["c"]), directory / "c", temp)
+        package, name = _package(robot, variant, dict(key, targets=["c"]), directory / "c", temp, use)
         reason = _load_c(robot, package, name)
         if reason is None:
+            if use is not None:
+                use.note_extension(package.build.extension_path())
             return CompiledDynamics(robot, variant, package, directory / "c")
         if not fallback:
             raise CompileError(f"symne.compile({robot.name}): {reason}")
         _notice(f"symne.compile({robot.name}): using the generated NumPy code, not C: {reason}")
-    package, _ = _package(robot, variant, dict(key, targets=["numpy"]), directory / "numpy", temp)
+    package, _ = _package(robot, variant, dict(key, targets=["numpy"]), directory / "numpy", temp, use)
     return CompiledDynamics(robot, variant, package, directory / "numpy", reason=reason)
 
 

@@ -10,12 +10,15 @@ through :func:`symne.dynamics.check_states`.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from ..dynamics import check_states, not_finite
 from ..errors import ArgumentError
 from ..variants import SKEW_CONSISTENT, Variant
 from . import names as R  # noqa: N812
+from .observer import observer_class
 
 _F64 = np.dtype(np.float64)
 _ndarray = np.ndarray
@@ -30,12 +33,21 @@ class _CEngine:
     def __init__(self, package):
         module = package.c_backend
         self.ffi, self.lib, self.prefix = module._ffi, module._lib, package.__name__
+        self.package = package
         self.c_prefix = _c_prefix(package)
         self.double = self.ffi.typeof("double[]")
         self.observer = getattr(module, "MomentumObserver", None)
 
     def function(self, name, batch=False):
         return getattr(self.lib, f"{self.c_prefix}_{name}{'_batch' if batch else ''}_checked")
+
+    def batch_lanes(self) -> int:
+        lanes = getattr(self.lib, f"{self.c_prefix}_batch_lanes", None)
+        return 1 if lanes is None else int(lanes())
+
+    def threaded_batch(self, name):
+        """The batch kernel ``(count, threads, args..., out)`` of symne.compiled.vector, or None."""
+        return getattr(self.lib, f"{self.c_prefix}_{name}_vbatch_checked", None)
 
 
 def _c_prefix(package) -> str:
@@ -65,10 +77,19 @@ class CompiledDynamics:
         The generated package in the cache.
     DOF, FINGERPRINT : int, str
         As in a generated package (the control code checks them).
+    threads : int
+        Threads a large batch is split over (C engine; default ``$SYMNE_THREADS``, else the CPUs this
+        process may run on).  A batch gets a thread per 2048 states at most; the numbers do not
+        depend on it.  Set it to 1 for a single-threaded call.
+    batch_lanes : int or None
+        States a C batch computes at once on this CPU: 4 with the vector kernels
+        (:mod:`symne.compiled.vector`), 1 state by state (no AVX2 on an x86 CPU, a compiler other than
+        GCC, or ``$SYMNE_BATCH_KERNELS=portable``); None with the NumPy engine.
     """
 
     def __init__(self, robot, variant, package, path, reason=None):
         self.robot = robot
+        self.threads = default_threads()
         self.variant = Variant(variant)
         self.path = path
         self.reason = reason
@@ -79,10 +100,11 @@ class CompiledDynamics:
         self._engine = _CEngine(package) if reason is None else None
         self.target = "numpy" if self._engine is None else "c"
         self.backend = self.target  # the old name
+        self.batch_lanes = None if self._engine is None else self._engine.batch_lanes()
         self._calls = {name: self._make(name, package, _arguments(name)) for name in package.FUNCTIONS}
         if self._engine is not None and self._engine.observer is not None:
             #: The momentum observer's whole step in C (see symne.MomentumObserver).
-            self.MomentumObserver = self._engine.observer
+            self.MomentumObserver = observer_class(self._engine)
         # The fixed-argument methods, bound once: no method lookup or dispatch per call.
         for method, routine in (
             ("mass_matrix", "mass_matrix"),
@@ -95,6 +117,19 @@ class CompiledDynamics:
             call = self._calls[routine]
             call.__doc__ = getattr(type(self), method).__doc__
             setattr(self, method, call)
+
+    @property
+    def threads(self) -> int:
+        return self._threads[0]
+
+    @threads.setter
+    def threads(self, value) -> None:
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ArgumentError(f"threads: expected a whole number >= 1, got {value!r}")
+        # A one-item list the C calls read: set here, seen by every bound method at once.
+        if not hasattr(self, "_threads"):
+            self._threads = [1]
+        self._threads[0] = min(int(value), 1024)  # the C caps it lower still
 
     def __repr__(self) -> str:
         return f"<CompiledDynamics of {self.robot.name!r}, variant {self.variant}, backend {self.backend}>"
@@ -192,6 +227,19 @@ class CompiledDynamics:
         return self._calls["passivity_torque"](q, qd, qd_r, qdd_r)
 
 
+def default_threads() -> int:
+    """``$SYMNE_THREADS`` if set (a whole number >= 1), else the number of CPUs this process may use."""
+    text = os.environ.get("SYMNE_THREADS", "").strip()
+    if text:
+        if not text.isdigit() or int(text) < 1:
+            raise ArgumentError(f"SYMNE_THREADS: expected a whole number >= 1, got {text!r}")
+        return int(text)
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on every platform
+        return max(1, os.cpu_count() or 1)
+
+
 def _arguments(name) -> tuple[str, ...]:
     """The numeric API's names for a routine's arguments (used in the error messages)."""
     if name in ("mass_matrix", "gravity_torques"):
@@ -226,6 +274,13 @@ def _c_call(owner, name, arguments, shape):
     """The checked C function of routine ``name``, as a Python function of the numeric API's arguments."""
     engine, robot, n = owner._engine, owner.robot, owner.DOF
     single, batch = engine.function(name), engine.function(name, batch=True)
+    threaded = engine.threaded_batch(name)
+    if threaded is not None:  # same arguments, the thread count first (see symne.compiled.vector)
+        threads = owner._threads
+
+        def batch(count, *arrays):
+            return threaded(count, threads[0], *arrays)
+
     buffer, double = engine.ffi.from_buffer, engine.double
     one = (n,)
 
