@@ -37,6 +37,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+from cpu_line import cpu_line  # noqa: E402  (benchmarks/cpu_line.py)
 
 import symne  # noqa: E402
 from symne import cbuild  # noqa: E402
@@ -239,7 +242,7 @@ def _verdict(key, n, value):
 def table(result: dict) -> str:
     m = result["machine"]
     lines = [
-        f"issue 10, Scale: one run on {m['machine']}, {m['cores']} CPUs ({m['cpu']}), {result['date']}; "
+        f"issue 10, Scale: one run on {result.get('cpu_line') or m['cpu']}, {result['date']}; "
         f"load average {result['load_average']:.1f} at the start (the machine is shared)",
         f"Python {m['versions'].get('python')}, NumPy {m['versions'].get('numpy')}, "
         f"Pinocchio {m['versions'].get('pinocchio', 'absent')}; C backend built by cffi with "
@@ -307,6 +310,7 @@ def main() -> int:
     reps = [r.strip() for r in args.representations.split(",") if r.strip()]
     result = {
         "machine": machine_info(),
+        "cpu_line": cpu_line(),
         "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
         "symne": symne.__version__,
         "representations": reps,
