@@ -6,7 +6,7 @@ import time
 
 import click
 
-from ._common import load_cli_robot, robot_options, robot_options_given
+from ._common import choice_option, load_cli_robot, robot_options, robot_options_given
 
 
 @click.command()
@@ -41,6 +41,13 @@ from ._common import load_cli_robot, robot_options, robot_options_given
     help="Route of the *_christoffel functions: NE* with every bit weighted 1/2, or the Lagrangian "
     "closed form (the paper's comparison, N <= 7).",
 )
+@choice_option(
+    "--representation",
+    choices=("auto", "unrolled", "looped"),  # symne.codegen.looped.REPRESENTATIONS (not imported: slow)
+    default="auto",
+    help="Straight-line code, or loops over per-link tables whose bodies are one link of NE*; auto "
+    "chooses by size (loops from N = 8; the N-sweep matrices from N = 6 in a dense chain).",
+)
 @click.option(
     "--no-cse",
     is_flag=True,
@@ -48,7 +55,7 @@ from ._common import load_cli_robot, robot_options, robot_options_given
 )
 @click.option("-q", "--quiet", is_flag=True, help="No progress lines on stderr.")
 @robot_options
-def codegen(robot, out_dir, targets, variant, christoffel, no_cse, quiet, **robot_choice):
+def codegen(robot, out_dir, targets, variant, christoffel, representation, no_cse, quiet, **robot_choice):
     """Generate the dynamics of ROBOT (a built-in name or a robot file) as NumPy and C code.
 
     The output is a Python package with one module per target: numpy_backend
@@ -81,5 +88,6 @@ def codegen(robot, out_dir, targets, variant, christoffel, no_cse, quiet, **robo
         cse=not no_cse,
         progress=progress,
         christoffel=christoffel,
+        representation=representation,
     )
     click.echo(f"wrote {path} in {time.perf_counter() - start:.1f} s")

@@ -10,6 +10,7 @@ from ..errors import ArgumentError
 from ..model import Robot
 from ..packages import forget_package, import_package  # noqa: F401 (their home before symne.packages)
 from ..variants import FACTORIZATIONS, Variant
+from . import looped
 from .output import OutputError, check_output_dir, write_package
 from .render import TARGETS, PackageMeta, identifier, render_package
 from .routines import (
@@ -131,6 +132,7 @@ def render_files(
     package_dir=None,
     christoffel: str = "recursion",
     routines: Iterable[str] | None = None,
+    representation: str = "auto",
 ) -> dict[str, str]:
     """The files of the package for ``robot``, in memory: relative file name -> text.
 
@@ -141,17 +143,44 @@ def render_files(
     names, variant = _routines(routines), _variant(variant)
     targets = targets if callable(targets) else _targets(targets)
     christoffel = _christoffel(christoffel, robot, names)
-    return _render(robot, argument, targets, variant, cse, progress, christoffel=christoffel, names=names)[0]
+    return _render(
+        robot,
+        argument,
+        targets,
+        variant,
+        cse,
+        progress,
+        christoffel=christoffel,
+        names=names,
+        representation=representation,
+    )[0]
+
+
+def _looped(choice, robot: Robot, christoffel: str) -> frozenset:
+    try:
+        return looped.looped_names(choice, robot, christoffel)
+    except ValueError as e:
+        raise CodegenError(str(e)) from None
 
 
 def _render(
-    robot, argument, targets, variant, cse, progress, extra_steps=0, christoffel="recursion", names=None
+    robot,
+    argument,
+    targets,
+    variant,
+    cse,
+    progress,
+    extra_steps=0,
+    christoffel="recursion",
+    names=None,
+    representation="auto",
 ):
     """Derive and print; ``progress`` sees every stage, plus ``extra_steps`` the caller will report."""
     names = ROUTINE_NAMES if names is None else names
     specs = {spec.name: spec for spec in catalogue(christoffel)}
     # The package: the routines asked for, and the routine each alias among them calls.
     chosen = set(names) | {specs[n].alias for n in names if specs[n].alias}
+    in_loops = _looped(representation, robot, christoffel) & chosen
     derived = sum(1 for n in chosen if not specs[n].alias)
     total = 1 + derived + len(chosen) + 1 + extra_steps
     step = 0
@@ -169,11 +198,23 @@ def _render(
         how = "CSE" if cse or specs[name].route == NE_STAR else "expanded, no CSE"
         stage(f"derive {name} ({specs[name].route}, {how})")
 
-    routines = build_routines(dynamics, cse=cse, names=names, progress=derive, christoffel=christoffel)
+    def derive_loop(name):
+        stage(f"derive {name} (NE*, loops over per-link tables)")
+
+    unrolled = [name for name in names if name not in in_loops]
+    routines = build_routines(dynamics, cse=cse, names=unrolled, progress=derive, christoffel=christoffel)
+    code = None
+    if in_loops:
+        loop_specs = [spec for spec in specs.values() if spec.name in in_loops]
+        more, code = looped.looped_routines(robot, variant, loop_specs, progress=derive_loop)
+        by_name = {r.name: r for r in routines + more}
+        routines = [by_name[name] for name in specs if name in by_name]
     if callable(targets):
         targets = _targets(targets(routines))
-    meta = PackageMeta.of(robot, variant, cse, targets, argument, christoffel=christoffel)
-    files = render_package(meta, routines, progress=stage, robot=robot)
+    meta = PackageMeta.of(
+        robot, variant, cse, targets, argument, christoffel=christoffel, representation=representation
+    )
+    files = render_package(meta, routines, progress=stage, robot=robot, looped=code)
     return files, stage
 
 
@@ -186,6 +227,7 @@ def generate_package(
     progress: Progress | None = None,
     christoffel: str = "recursion",
     routines: Iterable[str] | None = None,
+    representation: str = "auto",
 ) -> Path:
     """Generate the standalone NumPy and C code of a robot's dynamics as a Python package.
 
@@ -219,6 +261,10 @@ def generate_package(
     routines : iterable of str, optional
         The routines of the package (names of :data:`~symne.codegen.ROUTINE_NAMES`;
         a routine that calls another brings it along); default every routine.
+    representation : {"auto", "unrolled", "looped"}
+        Straight-line code per routine, or loops over per-link constant tables
+        whose bodies are one generic link of NE* (:mod:`symne.codegen.looped`);
+        ``"auto"`` chooses by size (:func:`symne.codegen.looped.looped_names`).
 
     Returns
     -------
@@ -238,11 +284,21 @@ def generate_package(
     names, variant = _routines(routines), _variant(variant)
     model = _robot(robot)
     christoffel = _christoffel(christoffel, model, names)
+    _looped(representation, model, christoffel)  # before the expensive part
     out_dir = Path(out_dir) if out_dir is not None else default_out_dir(model)
     check_output_dir(out_dir)  # before the expensive part
     robot, argument = model, _argument(robot, out_dir)
     files, stage = _render(
-        robot, argument, targets, variant, cse, progress, extra_steps=1, christoffel=christoffel, names=names
+        robot,
+        argument,
+        targets,
+        variant,
+        cse,
+        progress,
+        extra_steps=1,
+        christoffel=christoffel,
+        names=names,
+        representation=representation,
     )
     stage(f"write {out_dir}")
     return write_package(files, out_dir)

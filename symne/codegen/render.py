@@ -40,10 +40,18 @@ class PackageMeta:
     cse: bool
     targets: tuple[str, ...]
     christoffel: str = "recursion"  # route of the *_christoffel routines
+    representation: str = "auto"  # unrolled or looped routines (symne/codegen/looped.py)
 
     @classmethod
     def of(
-        cls, robot, variant, cse: bool, targets, argument: str | None = None, christoffel: str = "recursion"
+        cls,
+        robot,
+        variant,
+        cse: bool,
+        targets,
+        argument: str | None = None,
+        christoffel: str = "recursion",
+        representation: str = "auto",
     ) -> PackageMeta:
         """The metadata of a package for ``robot`` (``argument``: how ``codegen.check`` reloads it)."""
         from .. import __version__
@@ -59,6 +67,7 @@ class PackageMeta:
             cse=bool(cse),
             targets=tuple(targets),
             christoffel=christoffel,
+            representation=representation,
         )
 
     @property
@@ -138,7 +147,7 @@ def _view(routine: Routine, meta: PackageMeta) -> dict:
         "argument_names": list(spec.arguments),
         "unused_arguments": [a for a in spec.arguments if a not in routine.used_arguments],
         "shape": routine.shape,
-        "size": len(routine.results),
+        "size": len(routine.results) if routine.body is None else _size(routine.shape),
         "output_description": spec.output_description,
         "ops_before": routine.ops_before_cse,
         "ops_after": routine.ops_after_cse,
@@ -151,12 +160,23 @@ def _view(routine: Routine, meta: PackageMeta) -> dict:
     return view
 
 
-def render_package(meta: PackageMeta, routines: list[Routine], progress=None, robot=None) -> dict[str, str]:
+def _size(shape) -> int:
+    size = 1
+    for d in shape:
+        size *= d
+    return size
+
+
+def render_package(
+    meta: PackageMeta, routines: list[Routine], progress=None, robot=None, looped=None
+) -> dict[str, str]:
     """The files of the package: relative file name -> text.
 
     ``progress``, if given, is called with a label before each routine is
     printed and before the files are laid out.  ``robot``, if given, is passed
-    to the targets' ``package_view`` (see :mod:`.targets`).
+    to the targets' ``package_view`` (see :mod:`.targets`).  ``looped`` is the
+    per-target shared code (tables and kernels) of a package with routines in
+    the looped representation (:func:`symne.codegen.looped.looped_routines`).
     """
     env = environment(template_dirs(meta.targets))
     views = []
@@ -174,6 +194,7 @@ def render_package(meta: PackageMeta, routines: list[Routine], progress=None, ro
             "backends": tuple(target(t).backend for t in meta.targets if target(t).backend),
         },
         "routines": views,
+        "looped": looped,
     }
     jobs = [("package_init.py.j2", "__init__.py")]
     for name in meta.targets:

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .. import cbuild
+from ..errors import ArgumentError
 from . import observer_step
 from .c_parts import c_parts
 from .printers import C_SLOT, NUMPY_SLOT, BatchNumPyPrinter, CPrinter, slots
@@ -70,7 +71,16 @@ class Target:
     backend: str | None = None
 
     def print_routine(self, routine, dof: int) -> dict:
-        """``routine`` printed for this target, as its templates see it."""
+        """``routine`` printed for this target, as its templates see it.
+
+        A routine of the looped representation (:mod:`.looped`) arrives printed already, for the
+        built-in targets only: ``routine.body[name]``.
+        """
+        if routine.body is not None and self.name not in routine.body:
+            raise ArgumentError(
+                f"target {self.name!r}: {routine.name} is in the looped representation, which only "
+                f"{' and '.join(routine.body)} print; generate with representation='unrolled'"
+            )
         printer = self.printer(slots(routine.spec.arguments, dof, self.slot))
         return self.routine_view(routine, printer, dof)
 
@@ -114,6 +124,8 @@ def template_dirs(names: Sequence[str]) -> tuple[Path, ...]:
 
 
 def _numpy_view(routine, printer, dof: int) -> dict:
+    if routine.body is not None:  # the looped representation: printed already
+        return {"body": routine.body["numpy"]}
     shape = routine.shape
     indices = [(k,) if len(shape) == 1 else divmod(k, dof) for k in range(len(routine.results))]
     return {
@@ -123,6 +135,8 @@ def _numpy_view(routine, printer, dof: int) -> dict:
 
 
 def _c_view(routine, printer, dof: int) -> dict:
+    if routine.body is not None:  # the looped representation: printed already
+        return {"temporaries": [], "results": [], "split": None, "body": routine.body["c"]}
     temporaries = [(t.name, printer.doprint(e)) for t, e in routine.temporaries]
     results = list(enumerate(printer.doprint(e) for e in routine.results))
     return {
