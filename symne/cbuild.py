@@ -88,13 +88,14 @@ def build_program(
     objects = []
     for src in map(Path, sources):
         obj = Path(exe).parent / (src.stem + ".o")
-        _run([cc, *flags, *includes, "-c", str(src), "-o", str(obj)], timeout, what)
+        run_compiler([cc, *flags, *includes, "-c", str(src), "-o", str(obj)], timeout, what)
         objects.append(str(obj))
-    _run([cc, *objects, "-o", str(exe), "-lm"], timeout, what)
+    run_compiler([cc, *objects, "-o", str(exe), "-lm"], timeout, what)
     return Path(exe)
 
 
-def _run(command: list[str], timeout: float, what: str) -> None:
+def run_compiler(command: list[str], timeout: float, what: str) -> None:
+    """Run one compiler or linker command; :class:`CBuildError` with its first error line if it fails."""
     try:
         proc = subprocess.run(command, capture_output=True, text=True, timeout=timeout, check=False)
     except subprocess.TimeoutExpired:

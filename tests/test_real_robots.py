@@ -187,13 +187,17 @@ def test_memory_guard_stops_a_growing_computation_with_a_clear_message():
 
     start = resident_bytes()
     assert start > 0
+    import time
+
+    # Grow to 300 MiB, 100 past the bound, then wait: on a loaded machine the watcher thread may
+    # be scheduled late, and the test is of whether it stops us, not of how soon.
     with pytest.raises(MemoryLimitError, match="past the memory bound"):
         with MemoryGuard("growing", limit=start + 200 * 2**20, interval=0.01):
             hoard = []
-            for _ in range(400):  # up to 800 MiB, stopped near 200
-                hoard.append(np.ones(2**18))
-                import time
-
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline:
+                if len(hoard) < 150:
+                    hoard.append(np.ones(2**18))  # 2 MiB each
                 time.sleep(0.005)
     del hoard
 
@@ -289,11 +293,13 @@ def test_the_cli_stops_past_its_memory_bound_with_one_line():
         pytest.skip("the memory guard reads /proc")
     env = dict(os.environ, SYMNE_MAX_MEMORY="0.03")  # below the interpreter's own start-up size
     done = subprocess.run(
-        [sys.executable, "-m", "symne", "verify", "--dof", "9", "--no-progress"],
+        # --dof 12 takes long enough (seconds) that a watcher scheduled late on a loaded machine
+        # still stops it; the bound lies below the interpreter's own size, so it stops at once.
+        [sys.executable, "-m", "symne", "verify", "--dof", "12", "--no-progress"],
         capture_output=True,
         text=True,
         env=env,
-        timeout=120,
+        timeout=300,
     )
     assert done.returncode == 3, done.stderr
     lines = done.stderr.strip().splitlines()

@@ -37,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import cbuild
 from ..errors import BuildError
 from .c_loop import compiler
 from .timing import Timing
@@ -428,13 +429,11 @@ def cases_source(headers: tuple[str, ...], cases: list[SymneCase]) -> str:
 
 
 def _run(command: list[str], timeout: float, what: str) -> None:
+    """:func:`symne.cbuild.run_compiler`, its failure the harness's (the benchmark says so and goes on)."""
     try:
-        proc = subprocess.run(command, capture_output=True, text=True, timeout=timeout, check=False)
-    except subprocess.TimeoutExpired:
-        raise HarnessUnavailableError(f"{what} took over {timeout:g} s") from None
-    if proc.returncode != 0:
-        first = next((line for line in proc.stderr.splitlines() if "error" in line), proc.stderr.strip())
-        raise HarnessUnavailableError(f"{what} failed: {first[:300]}")
+        cbuild.run_compiler(command, timeout, what)
+    except cbuild.CBuildError as exc:
+        raise HarnessUnavailableError(str(exc)) from None
 
 
 def build_pinocchio_object(work: Path, mode: str = "headers", timeout: float = 1800.0) -> Path:
@@ -462,7 +461,7 @@ def build_pinocchio_object(work: Path, mode: str = "headers", timeout: float = 1
     _run(
         [compiler_, *flags, *defines, *includes, "-c", str(src), "-o", str(tmp)],
         timeout,
-        f"compiling the Pinocchio harness ({mode})",
+        f"the Pinocchio harness ({mode})",
     )
     tmp.replace(obj)
     return obj
@@ -504,15 +503,15 @@ def build_harness(
         if not obj.is_file():
             tmp = obj.with_suffix(".tmp")
             flags = (source_cflags or {}).get(src, CFLAGS)
-            _run([cc, *flags, *includes, "-c", str(src), "-o", str(tmp)], timeout, f"compiling {src.name}")
+            _run([cc, *flags, *includes, "-c", str(src), "-o", str(tmp)], timeout, src.name)
             tmp.replace(obj)
         objects.append(str(obj))
     obj = folder / "symne_cases.o"
-    _run([cc, *CFLAGS, *includes, "-c", str(wrappers), "-o", str(obj)], timeout, "compiling the wrappers")
+    _run([cc, *CFLAGS, *includes, "-c", str(wrappers), "-o", str(obj)], timeout, "the wrappers")
     objects.append(str(obj))
     exe = folder / "harness"
     libs = [f"-L{prefix.lib}", "-lpinocchio_default", f"-Wl,-rpath,{prefix.lib}"] if mode == "library" else []
-    _run([compiler_, *objects, "-o", str(exe), *libs, "-lm"], timeout, "linking the harness")
+    _run([compiler_, *objects, "-o", str(exe), *libs, "-lm"], timeout, "the harness (linking)")
     return exe
 
 
