@@ -103,3 +103,14 @@ def run_compiler(command: list[str], timeout: float, what: str) -> None:
     if proc.returncode != 0:
         first = next((line for line in proc.stderr.splitlines() if "error" in line), proc.stderr.strip())
         raise CBuildError(f"{what} did not compile: {first[:200]}")
+
+
+def run_program(argv: list[str], timeout: float, what: str, error: type[Exception] = CBuildError) -> str:
+    """Run a built timing program; its stdout, or ``error`` naming ``what`` if it fails or overruns."""
+    try:
+        proc = subprocess.run(argv, capture_output=True, text=True, timeout=timeout, check=False)
+    except subprocess.TimeoutExpired:
+        raise error(f"{what} did not finish within {timeout:g} s") from None
+    if proc.returncode != 0:
+        raise error(f"{what} exited with {proc.returncode}: {proc.stderr.strip()[:300]}")
+    return proc.stdout

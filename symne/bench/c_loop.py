@@ -18,7 +18,6 @@ the loop nor drop it.
 from __future__ import annotations
 
 import statistics
-import subprocess
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -187,20 +186,10 @@ def run_harness(
         cbuild.build_program([*sources, harness], exe, flags, include_dirs, timeout, what="the C loop")
     except cbuild.CBuildError as exc:
         raise CLoopUnavailableError(str(exc)) from None
-    try:
-        proc = subprocess.run(
-            [str(exe), str(options.repeat), repr(float(options.min_time))],
-            capture_output=True,
-            text=True,
-            timeout=timeout,
-            check=False,
-        )
-    except subprocess.TimeoutExpired:
-        raise CLoopUnavailableError(f"C loop did not finish within {timeout:g} s") from None
-    if proc.returncode != 0:
-        raise CLoopUnavailableError(f"C loop exited with {proc.returncode}: {proc.stderr.strip()[:200]}")
+    argv = [str(exe), str(options.repeat), repr(float(options.min_time))]
+    stdout = cbuild.run_program(argv, timeout, "C loop", CLoopUnavailableError)
     checks = len(next(iter(check_tables.values()))) if check_tables else 1
-    return _parse(proc.stdout, [_NOTHING, *cases], checks)
+    return _parse(stdout, [_NOTHING, *cases], checks)
 
 
 def run_c_loop(

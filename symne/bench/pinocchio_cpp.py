@@ -31,7 +31,6 @@ from __future__ import annotations
 import os
 import shutil
 import statistics
-import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -530,23 +529,12 @@ def run_harness(
 
     ``timing.best`` is the minimum over the repeats of the time per call, ``timing.per_call`` the median.
     """
-    try:
-        proc = subprocess.run(
-            [str(exe), str(model_file), str(states_file), str(repeat), repr(float(min_time))],
-            capture_output=True,
-            text=True,
-            timeout=timeout,
-            check=False,
-        )
-    except subprocess.TimeoutExpired:
-        raise HarnessUnavailableError(f"the harness did not finish within {timeout:g} s") from None
-    if proc.returncode != 0:
-        message = proc.stderr.strip()[:300]
-        raise HarnessUnavailableError(f"the harness exited with {proc.returncode}: {message}")
+    argv = [str(exe), str(model_file), str(states_file), str(repeat), repr(float(min_time))]
+    stdout = cbuild.run_program(argv, timeout, "the harness", HarnessUnavailableError)
     names: dict[int, str] = {}
     outputs: dict[int, list[np.ndarray]] = {}
     timings: dict[int, Timing] = {}
-    for line in proc.stdout.splitlines():
+    for line in stdout.splitlines():
         kind, rest = line.split(" ", 1)
         if kind == "case":
             k, _size, name = rest.split(" ", 2)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Iterable
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import ArgumentError
@@ -139,21 +140,9 @@ def render_files(
     ``package_dir`` is the folder the package is meant for: a robot file is
     recorded relative to it (see :func:`generate_package`, for the other arguments).
     """
-    robot, argument = _robot(robot), _argument(robot, package_dir)
-    names, variant = _routines(routines), _variant(variant)
-    targets = targets if callable(targets) else _targets(targets)
-    christoffel = _christoffel(christoffel, robot, names)
-    return _render(
-        robot,
-        argument,
-        targets,
-        variant,
-        cse,
-        progress,
-        christoffel=christoffel,
-        names=names,
-        representation=representation,
-    )[0]
+    model = _robot(robot)
+    request = _request(model, _argument(robot, package_dir), targets, variant, cse, christoffel, routines)
+    return _render(request, representation, progress)[0]
 
 
 def _looped(choice, robot: Robot, christoffel: str) -> frozenset:
@@ -163,20 +152,36 @@ def _looped(choice, robot: Robot, christoffel: str) -> frozenset:
         raise CodegenError(str(e)) from None
 
 
-def _render(
-    robot,
-    argument,
-    targets,
-    variant,
-    cse,
-    progress,
-    extra_steps=0,
-    christoffel="recursion",
-    names=None,
-    representation="auto",
-):
+@dataclass(frozen=True)
+class _Request:
+    """What a package is asked to hold, every argument checked (see :func:`generate_package`)."""
+
+    robot: Robot
+    argument: str  # how the package names its robot (see _argument)
+    targets: tuple[str, ...] | Callable[[list[Routine]], Iterable[str]]
+    variant: Variant
+    cse: bool
+    christoffel: str
+    names: tuple[str, ...]
+
+
+def _request(model: Robot, argument: str, targets, variant, cse, christoffel, routines) -> _Request:
+    names = _routines(routines)
+    return _Request(
+        robot=model,
+        argument=argument,
+        targets=targets if callable(targets) else _targets(targets),
+        variant=_variant(variant),
+        cse=cse,
+        christoffel=_christoffel(christoffel, model, names),
+        names=names,
+    )
+
+
+def _render(request: _Request, representation: str, progress, extra_steps: int = 0):
     """Derive and print; ``progress`` sees every stage, plus ``extra_steps`` the caller will report."""
-    names = ROUTINE_NAMES if names is None else names
+    robot, variant, cse = request.robot, request.variant, request.cse
+    christoffel, names = request.christoffel, request.names
     specs = {spec.name: spec for spec in catalogue(christoffel)}
     # The package: the routines asked for, and the routine each alias among them calls.
     chosen = set(names) | {specs[n].alias for n in names if specs[n].alias}
@@ -209,10 +214,9 @@ def _render(
         more, code = looped.looped_routines(robot, variant, loop_specs, progress=derive_loop)
         by_name = {r.name: r for r in routines + more}
         routines = [by_name[name] for name in specs if name in by_name]
-    if callable(targets):
-        targets = _targets(targets(routines))
+    targets = _targets(request.targets(routines)) if callable(request.targets) else request.targets
     meta = PackageMeta.of(
-        robot, variant, cse, targets, argument, christoffel=christoffel, representation=representation
+        robot, variant, cse, targets, request.argument, christoffel=christoffel, representation=representation
     )
     files = render_package(meta, routines, progress=stage, robot=robot, looped=code)
     return files, stage
@@ -280,26 +284,12 @@ def generate_package(
     symne.RobotModelError
         Unknown robot name or a bad robot file.
     """
-    targets = targets if callable(targets) else _targets(targets)
-    names, variant = _routines(routines), _variant(variant)
     model = _robot(robot)
-    christoffel = _christoffel(christoffel, model, names)
-    _looped(representation, model, christoffel)  # before the expensive part
     out_dir = Path(out_dir) if out_dir is not None else default_out_dir(model)
+    request = _request(model, _argument(robot, out_dir), targets, variant, cse, christoffel, routines)
+    _looped(representation, model, request.christoffel)  # before the expensive part
     check_output_dir(out_dir)  # before the expensive part
-    robot, argument = model, _argument(robot, out_dir)
-    files, stage = _render(
-        robot,
-        argument,
-        targets,
-        variant,
-        cse,
-        progress,
-        extra_steps=1,
-        christoffel=christoffel,
-        names=names,
-        representation=representation,
-    )
+    files, stage = _render(request, representation, progress, extra_steps=1)
     stage(f"write {out_dir}")
     return write_package(files, out_dir)
 
