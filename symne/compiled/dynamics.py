@@ -132,7 +132,7 @@ class CompiledDynamics:
         self._threads[0] = min(int(value), 1024)  # the C caps it lower still
 
     def __repr__(self) -> str:
-        return f"<CompiledDynamics of {self.robot.name!r}, variant {self.variant}, backend {self.backend}>"
+        return f"<CompiledDynamics of {self.robot.name!r}, variant {self.variant}, target {self.target}>"
 
     # --- calls -----------------------------------------------------------------------------
 
