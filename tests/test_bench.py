@@ -206,17 +206,20 @@ def test_generated_code_is_benchmarked_when_available(run_2dof):
     assert ("generated NumPy", "NE*, N sweeps unrolled") in ok
     # The Christoffel C by the recursion, side by side with the closed form and the numeric API.
     assert ("generated NumPy", "NE* christoffel, N sweeps unrolled") in ok
+    assert ("generated NumPy", "NE* christoffel, composite bodies") in ok
     assert ("symne numeric", "NE* christoffel, N sweeps") in ok
     if compiler() is not None:
         assert ("generated C, C loop", "NE*, N sweeps unrolled") in ok
         assert ("generated C, C loop", "NE* christoffel, N sweeps unrolled") in ok
+        assert ("generated C, C loop", "NE* christoffel, composite bodies") in ok
     kinds = {rec["package"] for rec in robot.codegen}
-    assert kinds == {"raw", "cse", "rec"}
+    assert kinds == {"raw", "cse", "rec", "composite"}
+    routes = {"rec": "NE*", "composite": "composite bodies"}
     for rec in robot.codegen:
         assert rec["generate_seconds"] > 0
         counts = rec["operation_counts"]["coriolis_matrix_christoffel"]
         assert counts["after_cse"] > 0
-        assert counts["route"] == ("NE*" if rec["package"] == "rec" else "closed form")
+        assert counts["route"] == routes.get(rec["package"], "closed form")
 
 
 def test_table_has_every_group_and_the_paper_line(run_2dof):

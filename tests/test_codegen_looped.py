@@ -103,15 +103,24 @@ def _check(pkg, robot, backend):
 
 
 @pytest.mark.parametrize("backend", ["numpy", "c"])
-@pytest.mark.parametrize("representation", ["looped", "unrolled", "auto"])
+@pytest.mark.parametrize("representation", ["looped", "unrolled", "auto", "composite"])
 def test_dense_7r_agrees_with_the_numeric_api(representation, backend, chain7, tmp_path_factory):
     pkg = package(tmp_path_factory, f"dense7_{representation}", chain7, representation=representation)
+    composite = {"mass_matrix", "coriolis_matrix_christoffel"}
     expected = {
         "looped": len(ROUTINE_NAMES) - len(ALIASES),
         "unrolled": 0,
-        "auto": len(looped_module.MATRICES),
+        "auto": len(looped_module.MATRICES - composite),  # M and the Christoffel C by composite bodies
+        "composite": 0,
     }
     assert _looped_count(pkg) == expected[representation]
+    routes = {name: pkg.OPERATION_COUNTS[name]["route"] for name in composite}
+    by_composite = representation in ("auto", "composite")
+    assert (
+        set(routes.values()) == {"composite bodies"}
+        if by_composite
+        else "composite bodies" not in routes.values()
+    )
     _check(pkg, chain7, backend)
 
 
@@ -138,8 +147,9 @@ def test_dense_7r_closed_form_christoffel_agrees(backend, chain7, tmp_path_facto
 
 @pytest.mark.parametrize("backend", ["numpy", "c"])
 def test_dense_20_agrees_with_the_numeric_api(backend, chain20, tmp_path_factory):
-    pkg = package(tmp_path_factory, "dense20", chain20)  # auto: every routine in loops
-    assert _looped_count(pkg) == len(ROUTINE_NAMES) - len(ALIASES)
+    pkg = package(tmp_path_factory, "dense20", chain20)  # auto: loops, M and the Christoffel C composite
+    assert _looped_count(pkg) == len(ROUTINE_NAMES) - len(ALIASES) - 2
+    assert pkg.OPERATION_COUNTS["coriolis_matrix_christoffel"]["route"] == "composite bodies"
     c_source = next(Path(pkg.__file__).parent.glob("*_dynamics.c")).read_text()
     assert "_KIND[20]" in c_source  # two joint kinds: one body each, chosen per link
     _check(pkg, chain20, backend)
@@ -209,10 +219,20 @@ def test_looped_packages_are_the_same_bytes_across_runs_and_hash_seeds(tmp_path)
 def test_auto_chooses_by_size_and_density():
     lwr3, chain7 = symne.load_robot("lwr3"), dense_7r()
     assert looped_module.looped_names("auto", lwr3) == frozenset()  # sparse DH table: unrolled
-    assert looped_module.looped_names("auto", chain7) == looped_module.MATRICES
+    composite = frozenset({"mass_matrix", "coriolis_matrix_christoffel"})
+    assert looped_module.composite_names("auto", lwr3) == frozenset()  # the sweeps fold its zeros
+    assert looped_module.composite_names("auto", chain7) == composite
+    assert looped_module.looped_names("auto", chain7) == looped_module.MATRICES - composite
     big = random_robot(np.random.default_rng(1), looped_module.LOOPED_FROM_DOF)
-    assert looped_module.looped_names("auto", big) == frozenset(ROUTINE_NAMES)
+    assert looped_module.looped_names("auto", big) == frozenset(ROUTINE_NAMES) - composite
     assert looped_module.looped_names("unrolled", big) == frozenset()
+    assert looped_module.composite_names("unrolled", big) == frozenset()
+    # The package's own C* is the Christoffel one: composite bodies too; the closed-form route keeps
+    # its Christoffel C.
+    chr_names = looped_module.composite_names(
+        "composite", lwr3, christoffel="closed-form", variant="christoffel"
+    )
+    assert chr_names == {"mass_matrix", "coriolis_matrix_ne"}
     closed = looped_module.looped_names("looped", lwr3, christoffel="closed-form")
     assert "coriolis_matrix_christoffel" not in closed and "coriolis_matrix_ne" in closed
 

@@ -224,15 +224,26 @@ def test_raw_closed_form_agrees_and_imports(tmp_path):
         assert rel_err(getattr(package.numpy_backend, name)(*args), want) < 1e-11, name
 
 
-@pytest.mark.parametrize("christoffel", ["recursion", "closed-form"])
-def test_both_christoffel_derivations_agree_with_the_numeric_api(christoffel, tmp_path):
-    """The ``*_christoffel`` routines by the recursion (every weight 1/2) and by the closed form:
-    NumPy and C against the numeric API and the independent Christoffel reference, 1000 states."""
+@pytest.mark.parametrize(
+    "christoffel, representation, route",
+    [
+        ("recursion", "unrolled", "NE*"),  # N sweeps with every weight 1/2
+        ("recursion", "auto", "composite bodies"),  # the same columns at once (a dense chain)
+        ("closed-form", "auto", "closed form"),
+    ],
+)
+def test_every_christoffel_derivation_agrees_with_the_numeric_api(
+    christoffel, representation, route, tmp_path
+):
+    """The ``*_christoffel`` routines by the recursion (every weight 1/2: N sweeps, or composite bodies)
+    and by the closed form: NumPy and C against the numeric API and the independent Christoffel
+    reference, 1000 states."""
     robot = random_robot(np.random.default_rng(23), 4)
-    out = generate_package(robot, tmp_path / christoffel, christoffel=christoffel)
-    package = import_package(out, f"_codegen_test_chr_{christoffel.replace('-', '_')}")
+    key = f"{christoffel}_{representation}".replace("-", "_")
+    out = generate_package(robot, tmp_path / key, christoffel=christoffel, representation=representation)
+    package = import_package(out, f"_codegen_test_chr_{key}")
     routes = {name: package.OPERATION_COUNTS[name]["route"] for name in package.FUNCTIONS}
-    assert routes["coriolis_matrix_christoffel"] == ("NE*" if christoffel == "recursion" else "closed form")
+    assert routes["coriolis_matrix_christoffel"] == route
     check_backend(package.numpy_backend, robot)
     if CC is None:
         pytest.skip("no C compiler")

@@ -46,6 +46,7 @@ ROUTE_CLOSED_RAW = "closed form, no CSE"
 ROUTE_CLOSED_CSE = "closed form, CSE"
 ROUTE_NE_UNROLLED = "NE*, N sweeps unrolled"
 ROUTE_CHR_UNROLLED = "NE* christoffel, N sweeps unrolled"
+ROUTE_CHR_COMPOSITE = "NE* christoffel, composite bodies"
 
 BACKEND_NUMPY = "generated NumPy"
 BACKEND_C = "generated C from Python"
@@ -54,7 +55,8 @@ BACKENDS = (BACKEND_NUMPY, BACKEND_C, BACKEND_C_LOOP)
 
 # Packages: the raw closed form, the closed form with CSE (both with the paper's
 # Lagrangian Christoffel routines), and the Christoffel routines by the recursion.
-RAW, CSE, REC = "raw", "cse", "rec"
+# ... and the Christoffel C by composite bodies (the same columns, at once).
+RAW, CSE, REC, COMP = "raw", "cse", "rec", "composite"
 
 #: The raw closed form is compiled to C by default only up to this many
 #: operations: gcc's time and memory grow faster than the function's size
@@ -73,7 +75,7 @@ class Spec:
     group: str
     routine: str
     route: str
-    package: str  # RAW, CSE or REC
+    package: str  # RAW, CSE, REC or COMP
     closed_form: bool
     factorization: str | None
 
@@ -83,6 +85,7 @@ SPECS = (
     Spec("coriolis_matrix", "coriolis_matrix_christoffel", ROUTE_CLOSED_CSE, CSE, True, "christoffel"),
     Spec("coriolis_matrix", "coriolis_matrix_ne", ROUTE_NE_UNROLLED, CSE, False, "ne_star"),
     Spec("coriolis_matrix", "coriolis_matrix_christoffel", ROUTE_CHR_UNROLLED, REC, False, "christoffel"),
+    Spec("coriolis_matrix", "coriolis_matrix_christoffel", ROUTE_CHR_COMPOSITE, COMP, False, "christoffel"),
     Spec("coriolis_transpose_qd", "coriolis_transpose_qd", "O(N): Mdot qd - c, unrolled", CSE, False, None),
     Spec(
         "coriolis_transpose_qd",
@@ -254,9 +257,17 @@ def _package_cases(robot, kind, specs, folder, checks, state, options, say, resu
         return ("numpy", "c") if size["compiled"] else ("numpy",)
 
     try:
-        route = "recursion" if kind == REC else "closed-form"
+        route = "recursion" if kind in (REC, COMP) else "closed-form"
+        # Every route as its label says: N sweeps written straight, or composite bodies.
+        representation = "composite" if kind == COMP else "unrolled"
         path = generate_package(
-            robot, out_dir, targets=targets, cse=kind != RAW, christoffel=route, routines=names
+            robot,
+            out_dir,
+            targets=targets,
+            cse=kind != RAW,
+            christoffel=route,
+            routines=names,
+            representation=representation,
         )
     except Exception as exc:  # noqa: BLE001 - reported per case
         note = f"code generation failed: {type(exc).__name__}: {exc}".splitlines()[0][:200]
@@ -397,7 +408,7 @@ def generated_cases(
         result.cases = [_skip(s, b, note) for s in SPECS for b in BACKENDS]
         return result
     n = robot.dof
-    chosen = {RAW: [], CSE: [], REC: []}
+    chosen = {RAW: [], CSE: [], REC: [], COMP: []}
     for s in SPECS:
         if not s.closed_form:
             cap, what = options.generated_max_dof, "--generated-max-dof"
@@ -415,7 +426,7 @@ def generated_cases(
         else:
             chosen[s.package].append(s)
     folder.mkdir(parents=True, exist_ok=True)
-    for kind in (CSE, REC, RAW):
+    for kind in (CSE, REC, COMP, RAW):
         if chosen[kind]:
             _package_cases(robot, kind, chosen[kind], folder, checks, state, options, say, result)
     return result

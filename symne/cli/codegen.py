@@ -43,10 +43,11 @@ from ._common import choice_option, load_cli_robot, robot_options, robot_options
 )
 @choice_option(
     "--representation",
-    choices=("auto", "unrolled", "looped"),  # symne.codegen.looped.REPRESENTATIONS (not imported: slow)
+    choices=("auto", "unrolled", "looped", "composite"),  # symne.codegen.looped.REPRESENTATIONS (slow import)
     default="auto",
-    help="Straight-line code, or loops over per-link tables whose bodies are one link of NE*; auto "
-    "chooses by size (loops from N = 8; the N-sweep matrices from N = 6 in a dense chain).",
+    help="Straight-line code, loops over per-link tables whose bodies are one link of NE*, or M and the "
+    "Christoffel C by composite bodies; auto chooses by size (composite bodies in a dense chain or from "
+    "N = 8, loops for the rest from N = 8 and for the other N-sweep matrices from N = 6 in a dense chain).",
 )
 @click.option(
     "--no-cse",

@@ -57,35 +57,59 @@ DENSE_CONSTANTS = 20
 MATRICES = frozenset(
     {"mass_matrix", "coriolis_matrix_ne", "coriolis_matrix_christoffel", "coriolis_transpose_qd_sweeps"}
 )
-REPRESENTATIONS = ("auto", "unrolled", "looped")
+REPRESENTATIONS = ("auto", "unrolled", "looped", "composite")
 #: A joint kind's number in the per-link kind table: its place in :data:`symne.joints.KINDS`.
 KIND_LIST = tuple(KINDS.values())
 KIND_CODES = {k.name: code for code, k in enumerate(KIND_LIST)}
 _KIND_LEGEND = ", ".join(f"{code} {k.name}" for code, k in enumerate(KIND_LIST))
 
 
-def looped_names(choice: str, robot: Robot, christoffel: str = "recursion") -> frozenset:
+def composite_names(choice: str, robot: Robot, christoffel: str = "recursion", variant="0001") -> frozenset:
+    """The N-sweep matrices a package of ``robot`` derives by composite bodies (:mod:`symne.composite`).
+
+    They are ``mass_matrix`` and the Christoffel ``C`` (``coriolis_matrix_christoffel`` on the
+    recursion's route, and ``coriolis_matrix_ne`` when the package's variant is ``christoffel``).
+    ``"composite"``: those; ``"unrolled"`` and ``"looped"``: none (N sweeps).  ``"auto"``: those in a
+    dense chain (:data:`DENSE_CONSTANTS`) or from :data:`LOOPED_FROM_DOF` joints on, where the O(N)
+    6x6 work plus a dot product or two per entry beats N sweeps (a dense 7-joint arm: about half
+    the operations); a sparse DH table folds so many zeros into the sweeps that they stay smaller.
+    """
+    if choice not in REPRESENTATIONS:
+        raise ValueError(f"representation: expected one of {', '.join(REPRESENTATIONS)}, got {choice!r}")
+    names = {"mass_matrix"}
+    if christoffel == "recursion":
+        names.add("coriolis_matrix_christoffel")
+    if Variant(variant) == CHRISTOFFEL:
+        names.add("coriolis_matrix_ne")
+    if choice == "composite" or (choice == "auto" and (robot.dof >= LOOPED_FROM_DOF or _dense(robot))):
+        return frozenset(names)
+    return frozenset()
+
+
+def looped_names(choice: str, robot: Robot, christoffel: str = "recursion", variant="0001") -> frozenset:
     """The routines a package of ``robot`` writes as loops, for ``representation=choice``.
 
-    ``"unrolled"``: none; ``"looped"``: all.  ``"auto"`` chooses by size, deterministically: all
-    from :data:`LOOPED_FROM_DOF` joints on; the N-sweep :data:`MATRICES` from
+    ``"unrolled"`` and ``"composite"``: none; ``"looped"``: all.  ``"auto"`` chooses by size,
+    deterministically: all from :data:`LOOPED_FROM_DOF` joints on; the N-sweep :data:`MATRICES` from
     :data:`LOOPED_MATRICES_FROM_DOF` joints on in a dense chain (:data:`DENSE_CONSTANTS`); none
-    below.  The closed-form Christoffel routines (``christoffel="closed-form"``, N <= 7) are
-    expressions by nature and stay unrolled.
+    below; never those derived by composite bodies (:func:`composite_names`).  The closed-form
+    Christoffel routines (``christoffel="closed-form"``, N <= 7) are expressions by nature and stay
+    unrolled.
     """
     from .routines import BY_RECURSION, ROUTINE_NAMES
 
-    if choice not in REPRESENTATIONS:
-        raise ValueError(f"representation: expected one of {', '.join(REPRESENTATIONS)}, got {choice!r}")
+    composite = composite_names(choice, robot, christoffel, variant)
     candidates = frozenset(ROUTINE_NAMES) - (
         frozenset(BY_RECURSION) if christoffel != "recursion" else frozenset()
     )
-    if choice == "unrolled":
+    if choice in ("unrolled", "composite"):
         return frozenset()
-    if choice == "looped" or robot.dof >= LOOPED_FROM_DOF:
+    if choice == "looped":
         return candidates
+    if robot.dof >= LOOPED_FROM_DOF:
+        return candidates - composite
     if robot.dof >= LOOPED_MATRICES_FROM_DOF and _dense(robot):
-        return candidates & MATRICES
+        return (candidates & MATRICES) - composite
     return frozenset()
 
 

@@ -17,8 +17,9 @@ from .render import TARGETS, PackageMeta, identifier, render_package
 from .routines import (
     BY_RECURSION,
     CHRISTOFFEL_ROUTES,
+    CLOSED_FORM,
     CLOSED_FORM_MAX_DOF,
-    NE_STAR,
+    COMPOSITE,
     ROUTINE_NAMES,
     Routine,
     build_routines,
@@ -145,9 +146,9 @@ def render_files(
     return _render(request, representation, progress)[0]
 
 
-def _looped(choice, robot: Robot, christoffel: str) -> frozenset:
+def _looped(choice, robot: Robot, christoffel: str, variant="0001") -> frozenset:
     try:
-        return looped.looped_names(choice, robot, christoffel)
+        return looped.looped_names(choice, robot, christoffel, variant)
     except ValueError as e:
         raise CodegenError(str(e)) from None
 
@@ -185,7 +186,8 @@ def _render(request: _Request, representation: str, progress, extra_steps: int =
     specs = {spec.name: spec for spec in catalogue(christoffel)}
     # The package: the routines asked for, and the routine each alias among them calls.
     chosen = set(names) | {specs[n].alias for n in names if specs[n].alias}
-    in_loops = _looped(representation, robot, christoffel) & chosen
+    in_loops = _looped(representation, robot, christoffel, variant) & chosen
+    composite = looped.composite_names(representation, robot, christoffel, variant) & chosen
     derived = sum(1 for n in chosen if not specs[n].alias)
     total = 1 + derived + len(chosen) + 1 + extra_steps
     step = 0
@@ -200,14 +202,17 @@ def _render(request: _Request, representation: str, progress, extra_steps: int =
     dynamics = SymbolicDynamics(robot, variant)
 
     def derive(name):
-        how = "CSE" if cse or specs[name].route == NE_STAR else "expanded, no CSE"
-        stage(f"derive {name} ({specs[name].route}, {how})")
+        route = COMPOSITE if name in composite else specs[name].route
+        how = "CSE" if cse or route != CLOSED_FORM else "expanded, no CSE"
+        stage(f"derive {name} ({route}, {how})")
 
     def derive_loop(name):
         stage(f"derive {name} (NE*, loops over per-link tables)")
 
     unrolled = [name for name in names if name not in in_loops]
-    routines = build_routines(dynamics, cse=cse, names=unrolled, progress=derive, christoffel=christoffel)
+    routines = build_routines(
+        dynamics, cse=cse, names=unrolled, progress=derive, christoffel=christoffel, composite=composite
+    )
     code = None
     if in_loops:
         loop_specs = [spec for spec in specs.values() if spec.name in in_loops]
@@ -265,10 +270,13 @@ def generate_package(
     routines : iterable of str, optional
         The routines of the package (names of :data:`~symne.codegen.ROUTINE_NAMES`;
         a routine that calls another brings it along); default every routine.
-    representation : {"auto", "unrolled", "looped"}
+    representation : {"auto", "unrolled", "looped", "composite"}
         Straight-line code per routine, or loops over per-link constant tables
         whose bodies are one generic link of NE* (:mod:`symne.codegen.looped`);
-        ``"auto"`` chooses by size (:func:`symne.codegen.looped.looped_names`).
+        ``"composite"`` derives ``M`` and the Christoffel ``C`` by composite bodies
+        (:mod:`symne.composite`) and writes the rest straight.  ``"auto"`` chooses
+        by size (:func:`~symne.codegen.looped.composite_names`,
+        :func:`~symne.codegen.looped.looped_names`).
 
     Returns
     -------
@@ -287,7 +295,7 @@ def generate_package(
     model = _robot(robot)
     out_dir = Path(out_dir) if out_dir is not None else default_out_dir(model)
     request = _request(model, _argument(robot, out_dir), targets, variant, cse, christoffel, routines)
-    _looped(representation, model, request.christoffel)  # before the expensive part
+    _looped(representation, model, request.christoffel, request.variant)  # before the expensive part
     check_output_dir(out_dir)  # before the expensive part
     files, stage = _render(request, representation, progress, extra_steps=1)
     stage(f"write {out_dir}")

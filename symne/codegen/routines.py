@@ -25,6 +25,8 @@ from .terms import ARGUMENTS, SymbolicDynamics, matvec, transpose
 
 CLOSED_FORM = "closed form"
 NE_STAR = "NE*"
+#: NE*'s N columns evaluated together in spatial vectors (:mod:`symne.composite`).
+COMPOSITE = "composite bodies"
 #: Where the ``*_christoffel`` routines come from: the recursion with every
 #: weight 1/2 (default), or the Lagrangian closed form (the paper's comparison).
 CHRISTOFFEL_ROUTES = ("recursion", "closed-form")
@@ -351,6 +353,60 @@ BY_RECURSION = {
 }
 
 
+#: The N-sweep matrices that composite bodies compute in O(N) 6x6 work plus a dot product or two per
+#: entry (:mod:`symne.composite`); chosen per robot by ``representation`` (see
+#: :func:`symne.codegen.looped.composite_names`).
+BY_COMPOSITE = {
+    spec.name: spec
+    for spec in (
+        _spec(
+            "mass_matrix",
+            "Joint-space inertia matrix ``M(q)``, reflected rotor inertias included.",
+            "By composite bodies: ``M_ij = S_i . IC_i S_j`` for ``i >= j``, with ``S`` the joints' motion "
+            "vectors and ``IC_i`` the inertia of the links from ``i`` on, in the first link's frame (the "
+            "same function as the N sweeps ``NE_0(q, 0, e_j)``).",
+            ["q"],
+            "matrix",
+            "M(q)",
+            COMPOSITE,
+            derive=lambda d: _flat(d.dyn.composite_matrices()[1]),
+        ),
+        _spec(
+            "coriolis_matrix_christoffel",
+            "Coriolis matrix ``C(q, qd)`` of the Christoffel symbols of ``M(q)``, by the NE* recursion.",
+            "The N columns ``NE*_0(q, qd, e_j, 0)`` with every bit weighted 1/2 (variant ``christoffel``), "
+            "evaluated together by composite bodies: ``C_ij = S_i . (BC_m S_j + IC_m (v_j x S_j))``, "
+            "``m = max(i, j)``, with the subtree sums of the links' inertias and Coriolis tensors "
+            "(symne.composite; Pinocchio's computeCoriolisMatrix computes the same).",
+            ["q", "qd"],
+            "matrix",
+            "C(q, qd)",
+            COMPOSITE,
+            derive=lambda d: _flat(d.dyn.composite_matrices()[0]),
+            variant=str(CHRISTOFFEL),
+        ),
+    )
+}
+
+
+def composite_spec(name: str) -> RoutineSpec:
+    """The composite-body spec of routine ``name``: one of :data:`BY_COMPOSITE`, or ``coriolis_matrix_ne``
+    of a package whose variant is the Christoffel one."""
+    if name == "coriolis_matrix_ne":
+        base = BY_COMPOSITE["coriolis_matrix_christoffel"]
+        return RoutineSpec(
+            name,
+            "Coriolis matrix ``C*(q, qd)`` of the package's variant (``christoffel``), by composite bodies.",
+            base.description,
+            base.arguments,
+            base.output,
+            "C*(q, qd)",
+            COMPOSITE,
+            derive=base.derive,
+        )
+    return BY_COMPOSITE[name]
+
+
 def catalogue(christoffel: str = "recursion") -> tuple[RoutineSpec, ...]:
     """:data:`CATALOGUE` with the ``*_christoffel`` routines from ``christoffel``'s route."""
     if christoffel not in CHRISTOFFEL_ROUTES:
@@ -495,7 +551,7 @@ def build_routine(
     outputs = [se.sympify(e) for e in outputs]
     # The NE* routines keep their intermediate quantities either way: without
     # them the unrolled recursion would be a (much larger) closed form again.
-    eliminate = cse or spec.route == NE_STAR
+    eliminate = cse or spec.route != CLOSED_FORM
     if not eliminate:
         outputs = [se.expand(e) for e in outputs]
     # Count each group apart too: expressions equal in structure but built apart (the dual sweep's real
@@ -535,16 +591,19 @@ def build_routines(
     names: Sequence[str] = ROUTINE_NAMES,
     progress=None,
     christoffel: str = "recursion",
+    composite: frozenset = frozenset(),
 ) -> list[Routine]:
     """Derive every routine of ``names`` for the robot of ``dynamics``.
 
     ``progress``, if given, is called with each routine's name before it is built.
     ``christoffel`` chooses the route of the ``*_christoffel`` routines
-    (:data:`CHRISTOFFEL_ROUTES`); a routine that computes the same function as
-    another in the package (an alias) calls it, and its target is built too.
+    (:data:`CHRISTOFFEL_ROUTES`); the routines of ``composite`` are derived by
+    composite bodies (:func:`composite_spec`).  A routine that computes the same
+    function as another in the package (an alias) calls it, and its target is built too.
     """
     derivation = Derivation(dynamics)
     by_name = {spec.name: spec for spec in catalogue(christoffel)}
+    by_name.update({name: composite_spec(name) for name in composite})
     built: dict[str, Routine] = {}
 
     def build(name):

@@ -19,6 +19,7 @@ from collections.abc import Sequence
 
 import symengine as se
 
+from ..composite import christoffel_and_mass
 from ..dual import eps_part, lift_joints, real_part
 from ..link_terms import chain_constants, link_terms
 from ..model import Robot
@@ -79,6 +80,7 @@ class SymbolicDynamics:
             constants, *lift_joints(q, [se.cos(x) for x in q], [se.sin(x) for x in q], qd)
         )
         self._gravity = tuple(None if g == 0 else -g for g in robot.gravity)
+        self._composite = None
 
     # --- sweeps ---------------------------------------------------------------------
 
@@ -110,6 +112,18 @@ class SymbolicDynamics:
         n = self.n
         columns = [self.sweep(None, None, self._unit(j)) for j in range(n)]
         return [[columns[min(i, j)][max(i, j)] for j in range(n)] for i in range(n)]
+
+    def composite_matrices(self) -> tuple[list[list[se.Basic]], list[list[se.Basic]]]:
+        """The Christoffel ``C(q, qd)`` and ``M(q)`` by composite bodies (:mod:`symne.composite`).
+
+        The same functions as :meth:`coriolis_matrix` with ``variant="christoffel"`` and
+        :meth:`mass_matrix`: O(N) 6x6 work plus a dot product or two per entry, in the first
+        link's frame, where those take N sweeps.
+        """
+        if self._composite is None:
+            c, m = christoffel_and_mass(self._links, self.symbols["qd"], constant=exact_constant)
+            self._composite = tuple([[expr(x) for x in row] for row in a] for a in (c, m))
+        return self._composite
 
     def gravity_torques(self) -> list[se.Basic]:
         """``g(q) = NE_g(q, 0, 0)``."""

@@ -10,9 +10,10 @@ learns is compiled without a change here.
 
 from __future__ import annotations
 
-from ..codegen.routines import CATALOGUE, NE_STAR, RoutineSpec, build_routine, build_routines
+from ..codegen.looped import composite_names
+from ..codegen.routines import CATALOGUE, COMPOSITE, NE_STAR, RoutineSpec, build_routine, build_routines
 from ..codegen.terms import SymbolicDynamics
-from ..variants import Variant
+from ..variants import CHRISTOFFEL, Variant
 from .names import OBSERVER_TERMS, matrix_routine, matrix_variants
 
 #: Catalogue routines compiled as they are (``observer_terms`` too, derived below).
@@ -27,15 +28,16 @@ FROM_CATALOGUE = (
 )
 
 
-def _matrix_spec(variant) -> RoutineSpec:
+def _matrix_spec(variant, composite: bool = False) -> RoutineSpec:
+    how = "by composite bodies (symne.composite)" if composite else "column j is ``NE*_0(q, qd, e_j, 0)``"
     return RoutineSpec(
         matrix_routine(variant),
-        f"Coriolis matrix ``C*(q, qd)`` of NE* variant {variant}: column j is ``NE*_0(q, qd, e_j, 0)``.",
+        f"Coriolis matrix ``C*(q, qd)`` of NE* variant {variant}: {how}.",
         "",
         ("q", "qd"),
         "matrix",
         "C*(q, qd)",
-        NE_STAR,
+        COMPOSITE if composite else NE_STAR,
     )
 
 
@@ -47,7 +49,11 @@ def derive(robot, variant: Variant, progress=None) -> list:
     """Every routine of the compiled robot, derived from the recursion on symbolic scalars."""
     dyn = SymbolicDynamics(robot, variant)
     n = dyn.n
-    routines = build_routines(dyn, names=FROM_CATALOGUE, progress=progress)
+    # M and the Christoffel C by composite bodies where code generation's "auto" takes them.
+    composite = composite_names("auto", robot)
+    routines = build_routines(
+        dyn, names=FROM_CATALOGUE, progress=progress, composite=composite & {"mass_matrix"}
+    )
     by_name = {spec.name: spec for spec in CATALOGUE}
     p, beta = dyn.observer_terms()
     # CSE of p and beta apart: together it can take minutes on a dense arm (see build_routine).
@@ -56,6 +62,10 @@ def derive(robot, variant: Variant, progress=None) -> list:
     for v in matrix_variants(variant):
         if progress is not None:
             progress(matrix_routine(v))
+        if v == CHRISTOFFEL and "coriolis_matrix_christoffel" in composite:
+            entries = [x for row in dyn.composite_matrices()[0] for x in row]
+            routines.append(build_routine(_matrix_spec(v, composite=True), entries, n, True))
+            continue
         columns = [dyn.sweep(s["qd"], _unit(n, j), None, variant=v) for j in range(n)]
         entries = [x for row in zip(*columns, strict=True) for x in row]
         routines.append(build_routine(_matrix_spec(v), entries, n, True))

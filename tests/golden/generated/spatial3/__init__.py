@@ -37,11 +37,11 @@ FUNCTIONS = (
 )
 #: Operations per function: ``after_cse`` as emitted, ``before_cse`` written out in full.
 OPERATION_COUNTS = {
-    "mass_matrix": {"before_cse": 57723, "after_cse": 326, "route": "closed form"},
+    "mass_matrix": {"before_cse": 10967, "after_cse": 314, "route": "composite bodies"},
     "gravity_torques": {"before_cse": 34538, "after_cse": 217, "route": "closed form"},
     "coriolis_vector": {"before_cse": 227497, "after_cse": 454, "route": "NE*"},
     "coriolis_vector_christoffel": {"before_cse": 227497, "after_cse": 454, "route": "NE*"},
-    "coriolis_matrix_christoffel": {"before_cse": 562197, "after_cse": 974, "route": "NE*"},
+    "coriolis_matrix_christoffel": {"before_cse": 39830, "after_cse": 462, "route": "composite bodies"},
     "coriolis_matrix_ne": {"before_cse": 263555, "after_cse": 766, "route": "NE*"},
     "coriolis_transpose_qd": {"before_cse": 361900, "after_cse": 869, "route": "NE*"},
     "coriolis_transpose_qd_sweeps": {"before_cse": 263570, "after_cse": 780, "route": "NE*"},
