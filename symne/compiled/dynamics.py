@@ -17,6 +17,7 @@ import numpy as np
 from ..dynamics import check_states, not_finite
 from ..errors import ArgumentError
 from ..variants import SKEW_CONSISTENT, Variant
+from . import fastcall
 from . import names as R  # noqa: N812
 from .observer import observer_class
 
@@ -40,6 +41,11 @@ class _CEngine:
 
     def function(self, name, batch=False):
         return getattr(self.lib, f"{self.c_prefix}_{name}{'_batch' if batch else ''}_checked")
+
+    def address(self, name) -> int:
+        """The address of the checked single-state C function of ``name`` (for :mod:`.fastcall`)."""
+        pointer = self.ffi.addressof(self.lib, f"{self.c_prefix}_{name}_checked")
+        return int(self.ffi.cast("uintptr_t", pointer))
 
     def batch_lanes(self) -> int:
         lanes = getattr(self.lib, f"{self.c_prefix}_batch_lanes", None)
@@ -102,6 +108,8 @@ class CompiledDynamics:
         self.backend = self.target  # the old name
         self.batch_lanes = None if self._engine is None else self._engine.batch_lanes()
         self._calls = {name: self._make(name, package, _arguments(name)) for name in package.FUNCTIONS}
+        self._matrix_calls = {v: self._calls[R.matrix_routine(v)] for v in self.coriolis_variants}
+        self._matrix_calls[None] = self._matrix_calls[str(self.variant)]
         if self._engine is not None and self._engine.observer is not None:
             #: The momentum observer's whole step in C (see symne.MomentumObserver).
             self.MomentumObserver = observer_class(self._engine)
@@ -191,8 +199,10 @@ class CompiledDynamics:
 
         ``variant`` is one of :attr:`coriolis_variants`.
         """
-        v = self._variant(variant, self.coriolis_variants)
-        return self._calls[R.matrix_routine(v)](q, qd)
+        call = self._matrix_calls.get(variant)  # None or a variant's name: no parsing per call
+        if call is None:
+            call = self._calls[R.matrix_routine(self._variant(variant, self.coriolis_variants))]
+        return call(q, qd)
 
     def coriolis_transpose_qd(self, q, qd, method="dual", variant=None):
         """``C^T(q, qd) qd``; see :func:`symne.coriolis_transpose_qd`.
@@ -353,4 +363,5 @@ def _c_call(owner, name, arguments, shape):
             return general(q, qd, a, b)
 
     call.__name__ = call.__qualname__ = name
-    return call
+    # One float64 state of shape (N,): straight into C from the fast-call extension, if it builds here.
+    return fastcall.wrap(engine.address(name), len(arguments), n, shape, call)

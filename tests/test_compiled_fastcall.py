@@ -1,0 +1,144 @@
+"""symne.compile's single-state fast calls (symne/compiled/fastcall.c) against the Python path they wrap.
+
+The extension only shortens the way into C for a float64 state of shape ``(N,)``; every other call,
+and every error, must go to the Python function behind it, with the same numbers and messages.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import symne
+from symne.cbuild import compiler
+from symne.compiled import fastcall
+from symne.errors import ArgumentError
+
+ROOT = Path(__file__).resolve().parent.parent
+ARM = ROOT / "tests" / "data" / "arm_fixed_offsets.urdf"
+
+pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler: no compiled calls")
+
+
+@pytest.fixture(scope="module", params=["lwr3", str(ARM)], ids=["lwr3", "urdf-arm"])
+def dyn(request):
+    d = symne.compile(request.param, fallback=False)
+    if fastcall.extension() is None:
+        pytest.fail("the fast-call extension did not build, though a C compiler is here")
+    return d
+
+
+def _calls(d):
+    """Each single-state method with its arguments, by name."""
+    n = d.DOF
+    rng = np.random.default_rng(3)
+    q, qd, a, b = rng.uniform(-1.5, 1.5, size=(4, n))
+    return {
+        "mass_matrix": (q,),
+        "gravity_torques": (q,),
+        "coriolis_vector": (q, qd),
+        "momentum": (q, qd),
+        "observer_terms": (q, qd),
+        "inverse_dynamics": (q, qd, a),
+        "coriolis_transpose_qd": (q, qd),
+        "passivity_torque": (q, qd, a, b),
+        "coriolis_matrix": (q, qd),
+    }
+
+
+def test_methods_are_fast_calls_with_their_own_names_and_docs(dyn):
+    for name in ("mass_matrix", "coriolis_vector", "inverse_dynamics", "observer_terms"):
+        method = getattr(dyn, name)
+        assert type(method).__name__ == "FastCall"
+        assert method.__name__ in (name, "observer_terms")
+        assert method.__doc__ == getattr(type(dyn), name).__doc__
+    for routine, call in dyn._calls.items():
+        assert type(call).__name__ == "FastCall", routine
+
+
+def test_fast_and_python_paths_give_the_same_bits(dyn):
+    for name, args in _calls(dyn).items():
+        got = getattr(dyn, name)(*args)
+        routine = {"coriolis_matrix": None}.get(name, name)
+        if routine is None:
+            python = dyn._matrix_calls[None].fallback(*args)
+        else:
+            python = dyn._calls[routine].fallback(*args)
+        assert got.dtype == np.float64 and got.flags.c_contiguous and got.flags.owndata, name
+        np.testing.assert_array_equal(got, python, err_msg=name)
+        # ... and the numeric API, to round-off.
+    r = dyn.robot
+    q, qd = _calls(dyn)["coriolis_vector"]
+    assert np.allclose(
+        dyn.coriolis_matrix(q, qd, variant="christoffel"),
+        symne.coriolis_matrix(r, q, qd, variant="christoffel"),
+        atol=1e-12,
+    )
+    assert np.allclose(dyn.mass_matrix(q), symne.mass_matrix(r, q), atol=1e-12)
+
+
+def test_every_other_call_goes_to_the_python_path(dyn):
+    n = dyn.DOF
+    q = np.linspace(-1, 1, n)
+    want = dyn.mass_matrix(q)
+    assert np.array_equal(dyn.mass_matrix(list(q)), want)  # a list
+    assert np.array_equal(
+        dyn.mass_matrix(q.astype(np.float32)), dyn.mass_matrix(q.astype(np.float32).astype(float))
+    )
+    assert np.array_equal(dyn.mass_matrix(np.repeat(q, 2)[::2]), want)  # not contiguous
+    assert np.array_equal(dyn.mass_matrix(q=q), want)  # a keyword
+    assert dyn.mass_matrix(np.stack([q, q])).shape == (2, n, n)  # a batch
+    big_endian = q.astype(">f8")
+    assert np.array_equal(dyn.mass_matrix(big_endian), want)
+
+
+def test_errors_are_the_python_paths_one_liners(dyn):
+    n = dyn.DOF
+    q = np.zeros(n)
+    bad = q.copy()
+    bad[1] = np.nan
+    with pytest.raises(ArgumentError, match="qd") as fast:
+        dyn.coriolis_vector(q, bad)
+    with pytest.raises(ArgumentError) as slow:
+        dyn._calls["coriolis_vector"].fallback(q, bad)
+    assert str(fast.value) == str(slow.value)
+    with pytest.raises(ArgumentError, match=rf"q: expected shape .* N = {n} joints"):
+        dyn.mass_matrix(np.zeros(n + 1))
+    with pytest.raises(TypeError):
+        dyn.mass_matrix(q, q)
+
+
+def test_disabled_or_without_a_compiler_the_python_functions_run(tmp_path):
+    """``SYMNE_FASTCALL=0``: plain Python functions, the same numbers (a new process, its own cache)."""
+    code = textwrap.dedent(
+        """
+        import numpy as np, symne
+        d = symne.compile("lwr3", fallback=False)
+        q = np.linspace(-1, 1, 7)
+        print(type(d.mass_matrix).__name__, repr(d.mass_matrix(q).sum()))
+        """
+    )
+    out = {}
+    for flag in ("0", "1"):
+        env = {**os.environ, "SYMNE_FASTCALL": flag}
+        proc = subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+        )
+        out[flag] = proc.stdout.split()
+    assert out["0"][0] == "function" and out["1"][0] == "FastCall"
+    assert out["0"][1] == out["1"][1]
+
+
+def test_the_extension_is_built_once_and_atomically(tmp_path, monkeypatch):
+    """Two builds into one folder leave one finished file; a build reuses it."""
+    cc = compiler()
+    first = fastcall._build(tmp_path / "x", cc)
+    stamp = first.stat().st_mtime_ns
+    assert fastcall._build(tmp_path / "x", cc) == first and first.stat().st_mtime_ns == stamp
+    assert [p.name for p in (tmp_path / "x").iterdir()] == [first.name]  # no temporary left behind
