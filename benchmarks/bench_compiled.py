@@ -149,6 +149,11 @@ def single_state(robot, dyn, pin) -> dict:
         "mass_matrix": (lambda: dyn.mass_matrix(q), pin_mass),
         "rnea": (lambda: dyn.rnea(q, qd, qdd_r), lambda: pin.rnea(model, data, q, qd, qdd_r)),
         "passivity_torque": (lambda: dyn.passivity_torque(q, qd, qd_r, qdd_r), pin_passivity),
+        # The Christoffel C: Pinocchio's is that one, so the matrices are compared entry by entry.
+        "coriolis_matrix, christoffel": (
+            lambda: dyn.coriolis_matrix(q, qd, variant="christoffel"),
+            lambda: pin.computeCoriolisMatrix(model, data, q, qd),
+        ),
     }
     out = {}
     for name, (ours, theirs) in cases.items():

@@ -365,3 +365,19 @@ def test_routines_split_into_parts_give_the_same_numbers(monkeypatch):
         assert close(dyn.coriolis_matrix(q, qd), symne.coriolis_matrix(r, q, qd))
         assert close(dyn.rnea(q, qd, a), symne.rnea(r, q, qd, a))
         assert close(dyn.passivity_torque(q, qd, a, b), symne.passivity_torque(r, q, qd, a, b))
+
+
+@pytest.mark.parametrize("variant", ["1110", "christoffel"])
+def test_each_variant_compiles_and_forms_the_other_matrices(variant):
+    """Of 0001 and 1110 one C* has a routine, the other is 2 C_chr - C*; both equal the numeric API."""
+    from symne.compiled import names
+
+    dyn = symne.compile("puma560", variant=variant, fallback=False)
+    derived, _, base = names.derived_matrix(dyn.variant)
+    assert str(base) == ("1110" if variant == "1110" else "0001") and str(derived) != str(base)
+    assert names.matrix_routine(derived) not in dyn._engine.package.FUNCTIONS
+    r = dyn.robot
+    q, qd, a, b = _states(r, (3,), seed=9)
+    for v in dyn.coriolis_variants:
+        assert close(dyn.coriolis_matrix(q, qd, variant=v), symne.coriolis_matrix(r, q, qd, variant=v)), v
+    assert close(dyn.passivity_torque(q, qd, a, b), symne.passivity_torque(r, q, qd, a, b, variant=variant))

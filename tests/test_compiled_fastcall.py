@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import symne
+import symne.compiled.names
 from symne.cbuild import compiler
 from symne.compiled import fastcall
 from symne.errors import ArgumentError
@@ -58,8 +59,10 @@ def test_methods_are_fast_calls_with_their_own_names_and_docs(dyn):
         assert type(method).__name__ == "FastCall"
         assert method.__name__ in (name, "observer_terms")
         assert method.__doc__ == getattr(type(dyn), name).__doc__
+    derived = symne.compiled.names.matrix_routine(symne.compiled.names.derived_matrix(dyn.variant)[0])
     for routine, call in dyn._calls.items():
-        assert type(call).__name__ == "FastCall", routine
+        # The one C* formed as 2 C_chr - C*_base is a Python function of two fast calls.
+        assert type(call).__name__ == ("function" if routine == derived else "FastCall"), routine
 
 
 def test_fast_and_python_paths_give_the_same_bits(dyn):

@@ -108,6 +108,10 @@ class CompiledDynamics:
         self.backend = self.target  # the old name
         self.batch_lanes = None if self._engine is None else self._engine.batch_lanes()
         self._calls = {name: self._make(name, package, _arguments(name)) for name in package.FUNCTIONS}
+        derived = R.derived_matrix(self.variant)
+        if derived is not None and R.matrix_routine(derived[0]) not in self._calls:
+            target, christoffel, base = (R.matrix_routine(v) for v in derived)
+            self._calls[target] = _twice_minus(self._calls[christoffel], self._calls[base], target)
         self._matrix_calls = {v: self._calls[R.matrix_routine(v)] for v in self.coriolis_variants}
         self._matrix_calls[None] = self._matrix_calls[str(self.variant)]
         if self._engine is not None and self._engine.observer is not None:
@@ -267,6 +271,19 @@ def _output_shape(name, n) -> tuple[int, ...]:
     if name == R.OBSERVER_TERMS:
         return (2, n)
     return (n,)
+
+
+def _twice_minus(christoffel, base, name):
+    """``2 C_chr - C*_base``: the skew-consistent ``C*`` with no routine of its own (names.derived_matrix)."""
+
+    def call(q, qd):
+        out = christoffel(q, qd)
+        out *= 2.0
+        out -= base(q, qd)
+        return out
+
+    call.__name__ = call.__qualname__ = name
+    return call
 
 
 def _numpy_call(owner, fn, arguments):

@@ -4,7 +4,8 @@ No closed form (Christoffel symbols), so that generating a 7-joint arm takes sec
 of the codegen catalogue keep their names; what the numeric API has beyond them is computed from
 these (``Mdot = C* + C*^T``, NE* without gravity as NE* minus ``g``): each printed routine costs
 about a second of a cold compile.  ``coriolis_matrix`` is one routine per variant,
-``coriolis_matrix_ne_<variant>``, for every variant :func:`matrix_variants` names, so a variant symne
+``coriolis_matrix_ne_<variant>``, for every variant :func:`matrix_variants` names but the one
+:func:`derived_matrix` forms from two others (``C*_1110 = 2 C_chr - C*_0001``), so a variant symne
 learns is compiled without a change here.
 """
 
@@ -14,7 +15,7 @@ from ..codegen.looped import composite_names
 from ..codegen.routines import CATALOGUE, COMPOSITE, NE_STAR, RoutineSpec, build_routine, build_routines
 from ..codegen.terms import SymbolicDynamics
 from ..variants import CHRISTOFFEL, Variant
-from .names import OBSERVER_TERMS, matrix_routine, matrix_variants
+from .names import OBSERVER_TERMS, derived_matrix, matrix_routine, matrix_variants
 
 #: Catalogue routines compiled as they are (``observer_terms`` too, derived below).
 FROM_CATALOGUE = (
@@ -59,7 +60,10 @@ def derive(robot, variant: Variant, progress=None) -> list:
     # CSE of p and beta apart: together it can take minutes on a dense arm (see build_routine).
     routines.append(build_routine(by_name[OBSERVER_TERMS], p + beta, n, True, groups=(n, n)))
     s = dyn.symbols
+    derived = derived_matrix(variant)
     for v in matrix_variants(variant):
+        if derived is not None and v == derived[0]:
+            continue  # 2 C_chr - C*_base, formed by CompiledDynamics: N sweeps less to generate and build
         if progress is not None:
             progress(matrix_routine(v))
         if v == CHRISTOFFEL and "coriolis_matrix_christoffel" in composite:
