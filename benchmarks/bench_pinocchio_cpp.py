@@ -94,6 +94,14 @@ def generate(robot, folder: Path, christoffel: str) -> tuple[Path, Path, str, fl
     return source, next(out.glob("*_dynamics.h")), source.stem[: -len("_dynamics")], seconds
 
 
+def christoffel_route(robot) -> str:
+    """How the default route derives the Christoffel C of ``robot`` (codegen's ``auto``)."""
+    from symne.codegen.looped import composite_names
+
+    composite = "coriolis_matrix_christoffel" in composite_names("auto", robot)
+    return "composite bodies" if composite else "N sweeps"
+
+
 def states(robot, seed: int):
     rng = np.random.default_rng(seed)
     n = robot.dof
@@ -165,6 +173,7 @@ def run_robot(name: str, work: Path, modes, repeat: int, min_time: float, closed
         "dof": n,
         "codegen_seconds": gen_seconds,
         "c_source_bytes": source.stat().st_size,
+        "christoffel_route": christoffel_route(robot),
     }
     sources, headers, cases = [source], [header], []
     for _, _, key, fn, inputs, square in QUANTITIES:
@@ -238,11 +247,14 @@ def table(result: dict) -> str:
         f"(the library build: the wheel's own code); ns per call, best of {result['repeat']} repeats "
         "(median); ratio = Pinocchio / symne (> 1: symne faster)",
         "symne's coriolis_matrix_christoffel: the route symne codegen takes by default (NE* with every bit "
-        "1/2, the recursion); 'closed form' = --christoffel closed-form; 'symne at -O2' = the same "
-        f"recursion C compiled with the C loop's flags ({' '.join(C_LOOP_CFLAGS)}, symne.bench.c_loop)",
+        "1/2: its N columns by composite bodies in a dense chain, as N sweeps in a sparse DH table; the "
+        "route is named per robot); 'closed form' = --christoffel closed-form; 'symne at -O2' = the same "
+        f"C compiled with the C loop's flags ({' '.join(C_LOOP_CFLAGS)}, symne.bench.c_loop)",
     ]
     for r in result["robots"]:
-        lines += ["", f"{r['robot']} ({r['dof']} joints): C source {r['c_source_bytes'] / 1000:.0f} kB"]
+        route = f"; Christoffel C by {r['christoffel_route']}" if "christoffel_route" in r else ""
+        size = f"C source {r['c_source_bytes'] / 1000:.0f} kB"
+        lines += ["", f"{r['robot']} ({r['dof']} joints): {size}{route}"]
         for mode, run in r["runs"].items():
             best, median = run["best_ns"], run["median_ns"]
             lines.append(f"  {MODE_LABEL[mode]} (loop overhead {best[pc.OVERHEAD]:.0f} ns)")

@@ -46,8 +46,9 @@ from ._common import choice_option, load_cli_robot, robot_options, robot_options
     choices=("auto", "unrolled", "looped", "composite"),  # symne.codegen.looped.REPRESENTATIONS (slow import)
     default="auto",
     help="Straight-line code, loops over per-link tables whose bodies are one link of NE*, or M and the "
-    "Christoffel C by composite bodies; auto chooses by size (composite bodies in a dense chain or from "
-    "N = 8, loops for the rest from N = 8 and for the other N-sweep matrices from N = 6 in a dense chain).",
+    "Christoffel C by composite bodies; auto chooses by size (composite bodies where they take fewer "
+    "operations, and from N = 8; loops for the rest from N = 8 and for the other N-sweep matrices from "
+    "N = 6 in a dense chain).",
 )
 @click.option(
     "--no-cse",

@@ -31,6 +31,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import symengine as se
 
@@ -43,7 +44,7 @@ from ..recursion import LinkTerms, backward_step, forward_step, variant_pairs
 from ..variants import CHRISTOFFEL, Variant
 from .expressions import count_ops, to_sympy
 from .printers import BatchNumPyPrinter, CPrinter
-from .terms import exact_constant
+from .terms import SymbolicDynamics, exact_constant
 
 #: ``representation="auto"`` writes every routine as loops from this many joints on.
 LOOPED_FROM_DOF = 8
@@ -69,21 +70,52 @@ def composite_names(choice: str, robot: Robot, christoffel: str = "recursion", v
 
     They are ``mass_matrix`` and the Christoffel ``C`` (``coriolis_matrix_christoffel`` on the
     recursion's route, and ``coriolis_matrix_ne`` when the package's variant is ``christoffel``).
-    ``"composite"``: those; ``"unrolled"`` and ``"looped"``: none (N sweeps).  ``"auto"``: those in a
-    dense chain (:data:`DENSE_CONSTANTS`) or from :data:`LOOPED_FROM_DOF` joints on, where the O(N)
-    6x6 work plus a dot product or two per entry beats N sweeps (a dense 7-joint arm: about half
-    the operations); a sparse DH table folds so many zeros into the sweeps that they stay smaller.
+    ``"composite"``: those; ``"unrolled"`` and ``"looped"``: none (N sweeps).  ``"auto"``: each one
+    whose composite-body form has fewer operations after CSE than its N sweeps
+    (:func:`composite_is_smaller`), and every one from :data:`LOOPED_FROM_DOF` joints on.
     """
     if choice not in REPRESENTATIONS:
         raise ValueError(f"representation: expected one of {', '.join(REPRESENTATIONS)}, got {choice!r}")
-    names = {"mass_matrix"}
-    if christoffel == "recursion":
-        names.add("coriolis_matrix_christoffel")
-    if Variant(variant) == CHRISTOFFEL:
-        names.add("coriolis_matrix_ne")
-    if choice == "composite" or (choice == "auto" and (robot.dof >= LOOPED_FROM_DOF or _dense(robot))):
-        return frozenset(names)
-    return frozenset()
+    if choice in ("unrolled", "looped"):
+        return frozenset()
+    wins = {"mass_matrix", "christoffel"} if choice == "composite" else composite_is_smaller(robot)
+    names = set()
+    if "mass_matrix" in wins:
+        names.add("mass_matrix")
+    if "christoffel" in wins:
+        if christoffel == "recursion":
+            names.add("coriolis_matrix_christoffel")
+        if Variant(variant) == CHRISTOFFEL:
+            names.add("coriolis_matrix_ne")
+    return frozenset(names)
+
+
+@lru_cache(maxsize=32)
+def composite_is_smaller(robot: Robot) -> frozenset:
+    """Which of ``"mass_matrix"`` and ``"christoffel"`` take fewer operations by composite bodies.
+
+    From :data:`LOOPED_FROM_DOF` joints on, both (the N sweeps would be loops, which do N^2 link
+    steps at run time).  Below, both forms are derived and CSE'd and the smaller one wins: about a
+    tenth of a second for 7 joints, and the same robot always gives the same choice.  The sweeps of
+    a sparse DH table fold so many zeros that they stay smaller (lwr3: 1 695 operations against
+    2 442 for the Christoffel ``C``, 661 against 816 for ``M``); in the first link's frame composite
+    bodies win on dense and most real arms (a dense 7-joint URDF arm: 4 022 against 7 813; the panda:
+    2 514 against 4 481).
+    """
+    if robot.dof >= LOOPED_FROM_DOF:
+        return frozenset({"mass_matrix", "christoffel"})
+    dyn = SymbolicDynamics(robot)
+    c, m = dyn.composite_matrices()
+    forms = {
+        "mass_matrix": (m, dyn.mass_matrix()),
+        "christoffel": (c, dyn.coriolis_matrix(variant=CHRISTOFFEL)),
+    }
+    return frozenset(name for name, (ours, sweeps) in forms.items() if _cse_ops(ours) < _cse_ops(sweeps))
+
+
+def _cse_ops(matrix) -> int:
+    temporaries, results = se.cse([x for row in matrix for x in row])
+    return count_ops([e for _, e in temporaries] + list(results))
 
 
 def looped_names(choice: str, robot: Robot, christoffel: str = "recursion", variant="0001") -> frozenset:

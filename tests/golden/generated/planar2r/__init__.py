@@ -43,11 +43,11 @@ FUNCTIONS = (
 )
 #: Operations per function: ``after_cse`` as emitted, ``before_cse`` written out in full.
 OPERATION_COUNTS = {
-    "mass_matrix": {"before_cse": 52, "after_cse": 22, "route": "closed form"},
+    "mass_matrix": {"before_cse": 51, "after_cse": 12, "route": "composite bodies"},
     "gravity_torques": {"before_cse": 126, "after_cse": 31, "route": "closed form"},
     "coriolis_vector": {"before_cse": 83, "after_cse": 29, "route": "NE*"},
     "coriolis_vector_christoffel": {"before_cse": 83, "after_cse": 29, "route": "NE*"},
-    "coriolis_matrix_christoffel": {"before_cse": 87, "after_cse": 35, "route": "NE*"},
+    "coriolis_matrix_christoffel": {"before_cse": 33, "after_cse": 14, "route": "composite bodies"},
     "coriolis_matrix_ne": {"before_cse": 87, "after_cse": 35, "route": "NE*"},
     "coriolis_transpose_qd": {"before_cse": 156, "after_cse": 52, "route": "NE*"},
     "coriolis_transpose_qd_sweeps": {"before_cse": 91, "after_cse": 39, "route": "NE*"},

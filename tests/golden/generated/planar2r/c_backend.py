@@ -19,11 +19,11 @@ _buffer = _ffi.from_buffer
 
 DOF = 2
 OPERATION_COUNTS = {
-    "mass_matrix": {"before_cse": 52, "after_cse": 22},
+    "mass_matrix": {"before_cse": 51, "after_cse": 12},
     "gravity_torques": {"before_cse": 126, "after_cse": 31},
     "coriolis_vector": {"before_cse": 83, "after_cse": 29},
     "coriolis_vector_christoffel": {"before_cse": 83, "after_cse": 29},
-    "coriolis_matrix_christoffel": {"before_cse": 87, "after_cse": 35},
+    "coriolis_matrix_christoffel": {"before_cse": 33, "after_cse": 14},
     "coriolis_matrix_ne": {"before_cse": 87, "after_cse": 35},
     "coriolis_transpose_qd": {"before_cse": 156, "after_cse": 52},
     "coriolis_transpose_qd_sweeps": {"before_cse": 91, "after_cse": 39},
@@ -59,9 +59,11 @@ _D = _ffi.typeof("double[]")  # a ctype, not a string: from_buffer skips parsing
 def mass_matrix(q):
     """Joint-space inertia matrix ``M(q)``, reflected rotor inertias included.
 
-    Column j is the Newton-Euler sweep ``NE_0(q, 0, e_j)``; the matrix is symmetric by construction.
+    By composite bodies: ``M_ij = S_i . IC_i S_j`` for ``i >= j``, with ``S`` the joints' motion
+    vectors and ``IC_i`` the inertia of the links from ``i`` on, in the first link's frame (the same
+    function as the N sweeps ``NE_0(q, 0, e_j)``).
 
-    Route: closed form; 22 operations (52 written out in full).
+    Route: composite bodies; 12 operations (51 written out in full).
 
     Parameters
     ----------
@@ -192,11 +194,12 @@ def coriolis_vector_christoffel(q, qd):
 def coriolis_matrix_christoffel(q, qd):
     """Coriolis matrix ``C(q, qd)`` of the Christoffel symbols of ``M(q)``, by the NE* recursion.
 
-    Column j is ``NE*_0(q, qd, e_j, 0)`` with every bit weighted 1/2 (variant ``christoffel``, the
-    average of 0001 and 1110), N sweeps: skew-consistent and torsion-free, hence equal to
-    ``C_ij = sum_k 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) qd_k`` (proved by symne verify).
+    The N columns ``NE*_0(q, qd, e_j, 0)`` with every bit weighted 1/2 (variant ``christoffel``),
+    evaluated together by composite bodies: ``C_ij = S_i . (BC_m S_j + IC_m (v_j x S_j))``,
+    ``m = max(i, j)``, with the subtree sums of the links' inertias and Coriolis tensors
+    (symne.composite; Pinocchio's computeCoriolisMatrix computes the same).
 
-    Route: NE*, variant christoffel; 35 operations (87 written out in full).
+    Route: composite bodies; 14 operations (33 written out in full).
 
     Parameters
     ----------

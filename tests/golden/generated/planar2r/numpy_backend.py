@@ -9,11 +9,11 @@ import numpy
 
 DOF = 2
 OPERATION_COUNTS = {
-    "mass_matrix": {"before_cse": 52, "after_cse": 22},
+    "mass_matrix": {"before_cse": 51, "after_cse": 12},
     "gravity_torques": {"before_cse": 126, "after_cse": 31},
     "coriolis_vector": {"before_cse": 83, "after_cse": 29},
     "coriolis_vector_christoffel": {"before_cse": 83, "after_cse": 29},
-    "coriolis_matrix_christoffel": {"before_cse": 87, "after_cse": 35},
+    "coriolis_matrix_christoffel": {"before_cse": 33, "after_cse": 14},
     "coriolis_matrix_ne": {"before_cse": 87, "after_cse": 35},
     "coriolis_transpose_qd": {"before_cse": 156, "after_cse": 52},
     "coriolis_transpose_qd_sweeps": {"before_cse": 91, "after_cse": 39},
@@ -36,9 +36,11 @@ def _state(value, name):
 def mass_matrix(q):
     """Joint-space inertia matrix ``M(q)``, reflected rotor inertias included.
 
-    Column j is the Newton-Euler sweep ``NE_0(q, 0, e_j)``; the matrix is symmetric by construction.
+    By composite bodies: ``M_ij = S_i . IC_i S_j`` for ``i >= j``, with ``S`` the joints' motion
+    vectors and ``IC_i`` the inertia of the links from ``i`` on, in the first link's frame (the same
+    function as the N sweeps ``NE_0(q, 0, e_j)``).
 
-    Route: closed form; 22 operations (52 written out in full).
+    Route: composite bodies; 12 operations (51 written out in full).
 
     Parameters
     ----------
@@ -52,17 +54,14 @@ def mass_matrix(q):
     """
     q = _state(q, "q")
     out = numpy.empty(numpy.broadcast_shapes(q.shape)[:-1] + (2, 2))
-    x0 = numpy.sin(q[..., 1])
-    x1 = numpy.cos(q[..., 1])
-    x2 = 0.25 + x1
-    x3 = x0*x1 - x0*x2
-    x4 = x0**2 + x2*x1
-    x5 = 0.25*x2
-    x6 = 0.05 + x5
-    out[..., 0, 0] = 0.26 + x5 - (0.1*(-0.2 + x3) - 0.5*(1.0 + x4)) + 0.5*x4 + 0.1*x3
-    out[..., 0, 1] = x6
-    out[..., 1, 0] = x6
-    out[..., 1, 1] = 0.1125
+    x0 = 0.25*numpy.cos(q[..., 1])
+    x1 = 1 + x0
+    x2 = x1**2 + 0.0625*numpy.sin(q[..., 1])**2
+    x3 = 0.05 + x2 - x1
+    out[..., 0, 0] = 0.78 + x2
+    out[..., 0, 1] = x3
+    out[..., 1, 0] = x3
+    out[..., 1, 1] = x3 - x0
     return out
 
 
@@ -158,11 +157,12 @@ def coriolis_vector_christoffel(q, qd):
 def coriolis_matrix_christoffel(q, qd):
     """Coriolis matrix ``C(q, qd)`` of the Christoffel symbols of ``M(q)``, by the NE* recursion.
 
-    Column j is ``NE*_0(q, qd, e_j, 0)`` with every bit weighted 1/2 (variant ``christoffel``, the
-    average of 0001 and 1110), N sweeps: skew-consistent and torsion-free, hence equal to
-    ``C_ij = sum_k 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i) qd_k`` (proved by symne verify).
+    The N columns ``NE*_0(q, qd, e_j, 0)`` with every bit weighted 1/2 (variant ``christoffel``),
+    evaluated together by composite bodies: ``C_ij = S_i . (BC_m S_j + IC_m (v_j x S_j))``,
+    ``m = max(i, j)``, with the subtree sums of the links' inertias and Coriolis tensors
+    (symne.composite; Pinocchio's computeCoriolisMatrix computes the same).
 
-    Route: NE*, variant christoffel; 35 operations (87 written out in full).
+    Route: composite bodies; 14 operations (33 written out in full).
 
     Parameters
     ----------
@@ -180,19 +180,15 @@ def coriolis_matrix_christoffel(q, qd):
     qd = _state(qd, "qd")
     out = numpy.empty(numpy.broadcast_shapes(q.shape, qd.shape)[:-1] + (2, 2))
     x0 = numpy.sin(q[..., 1])
-    x1 = numpy.cos(q[..., 1])
-    x2 = qd[..., 0] + qd[..., 1]
-    x3 = x1*qd[..., 0]
-    x4 = -x3 - 0.25*x2
-    x5 = x1*x4 - x0**2*qd[..., 0]
-    x6 = x0*x4 + x0*x3
-    x7 = 0.25*x0*qd[..., 0]
-    x8 = 0.125*x0*x2
-    x9 = -0.025*x2*x1
-    out[..., 0, 0] = x7 - (0.1*(x5 - 1.0*qd[..., 0]) - 0.5*(x6 - 0.2*qd[..., 0])) + 0.5*x6 + 0.1*x5
-    out[..., 0, 1] = -x8 + x9 - (x9 + x8)
-    out[..., 1, 0] = x7
-    out[..., 1, 1] = 0
+    x1 = 0.25*x0
+    x2 = -x1*qd[..., 1]
+    x3 = x2 - x1*qd[..., 0]
+    x4 = qd[..., 0] + qd[..., 1]
+    x5 = 0.5*x0
+    out[..., 0, 0] = x2
+    out[..., 0, 1] = x3
+    out[..., 1, 0] = (1/2)*(-x5*qd[..., 1] + x4*x5)
+    out[..., 1, 1] = x3 + x1*x4
     return out
 
 

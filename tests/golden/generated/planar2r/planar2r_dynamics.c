@@ -18,17 +18,14 @@ static int all_finite(const double *x, size_t size)
 
 void planar2r_mass_matrix(const double *q, double *out)
 {
-    const double x0 = sin(q[1]);
-    const double x1 = cos(q[1]);
-    const double x2 = 0.25 + x1;
-    const double x3 = x0*x1 - x0*x2;
-    const double x4 = x0*x0 + x2*x1;
-    const double x5 = 0.25*x2;
-    const double x6 = 0.05 + x5;
-    out[0] = 0.26 + x5 - (0.1*(-0.2 + x3) - 0.5*(1.0 + x4)) + 0.5*x4 + 0.1*x3;
-    out[1] = x6;
-    out[2] = x6;
-    out[3] = 0.1125;
+    const double x0 = 0.25*cos(q[1]);
+    const double x1 = 1 + x0;
+    const double x2 = x1*x1 + 0.0625*sin(q[1])*sin(q[1]);
+    const double x3 = 0.05 + x2 - x1;
+    out[0] = 0.78 + x2;
+    out[1] = x3;
+    out[2] = x3;
+    out[3] = x3 - x0;
 }
 
 void planar2r_mass_matrix_batch(size_t count, const double *q, double *out)
@@ -183,19 +180,15 @@ int planar2r_coriolis_vector_christoffel_batch_checked(size_t count, const doubl
 void planar2r_coriolis_matrix_christoffel(const double *q, const double *qd, double *out)
 {
     const double x0 = sin(q[1]);
-    const double x1 = cos(q[1]);
-    const double x2 = qd[0] + qd[1];
-    const double x3 = x1*qd[0];
-    const double x4 = -x3 - 0.25*x2;
-    const double x5 = x1*x4 - x0*x0*qd[0];
-    const double x6 = x0*x4 + x0*x3;
-    const double x7 = 0.25*x0*qd[0];
-    const double x8 = 0.125*x0*x2;
-    const double x9 = -0.025*x2*x1;
-    out[0] = x7 - (0.1*(x5 - 1.0*qd[0]) - 0.5*(x6 - 0.2*qd[0])) + 0.5*x6 + 0.1*x5;
-    out[1] = -x8 + x9 - (x9 + x8);
-    out[2] = x7;
-    out[3] = 0;
+    const double x1 = 0.25*x0;
+    const double x2 = -x1*qd[1];
+    const double x3 = x2 - x1*qd[0];
+    const double x4 = qd[0] + qd[1];
+    const double x5 = 0.5*x0;
+    out[0] = x2;
+    out[1] = x3;
+    out[2] = (1.0/2.0)*(-x5*qd[1] + x4*x5);
+    out[3] = x3 + x1*x4;
 }
 
 void planar2r_coriolis_matrix_christoffel_batch(size_t count, const double *q, const double *qd, double *out)

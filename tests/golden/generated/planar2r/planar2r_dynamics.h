@@ -23,7 +23,7 @@ extern "C" {
 #endif
 
 /* Joint-space inertia matrix ``M(q)``, reflected rotor inertias included.
-   Route: closed form; 22 operations.  out: 2 x 2. */
+   Route: composite bodies; 12 operations.  out: 2 x 2. */
 void planar2r_mass_matrix(const double *q, double *out);
 void planar2r_mass_matrix_batch(size_t count, const double *q, double *out);
 int planar2r_mass_matrix_checked(const double *q, double *out);
@@ -51,7 +51,7 @@ int planar2r_coriolis_vector_christoffel_checked(const double *q, const double *
 int planar2r_coriolis_vector_christoffel_batch_checked(size_t count, const double *q, const double *qd, double *out);
 
 /* Coriolis matrix ``C(q, qd)`` of the Christoffel symbols of ``M(q)``, by the NE* recursion.
-   Route: NE*; 35 operations.  out: 2 x 2. */
+   Route: composite bodies; 14 operations.  out: 2 x 2. */
 void planar2r_coriolis_matrix_christoffel(const double *q, const double *qd, double *out);
 void planar2r_coriolis_matrix_christoffel_batch(size_t count, const double *q, const double *qd, double *out);
 int planar2r_coriolis_matrix_christoffel_checked(const double *q, const double *qd, double *out);
