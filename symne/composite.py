@@ -30,7 +30,7 @@ same quantities: the composite-rigid-body algorithm.
 
 This evaluates what the recursion defines; it defines nothing new.  Only the
 Christoffel ``C`` has this spatial form (the paper's bit variants choose factors
-of point accelerations, which no polarization of spatial products reproduces),
+of point accelerations; none of the spatial tensors tests/test_composite.py tries reproduces them),
 and the tests hold it to the N sweeps of :func:`symne.recursion.ne_star_sweep`.
 Like the recursion it is generic over the scalars, with ``None`` an exact zero:
 code generation runs it on symengine expressions, the tests on floats.

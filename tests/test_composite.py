@@ -80,3 +80,75 @@ def test_composite_bodies_are_exact_in_exact_scalars():
 
     assert apply(c_qd, v) == apply(c_v, qd)  # C(qd) v = C(v) qd, exactly: torsion-free
     assert any(apply(c_qd, v))  # and not trivially zero
+
+
+def _spatial_polarization(robot, q, qd, b, c):
+    """``C`` from composite bodies with the link tensor ``B = -(1-b) I v x + (1-c) v x* I + c X(I v)``.
+
+    An experiment, with 6x6 NumPy matrices of its own: ``b = c = 1/2`` is the Christoffel tensor of
+    symne.composite; the test below asks whether any other choice gives a bit variant's ``C*``.
+    """
+
+    def cross_m(v):  # v x (motion)
+        w, u = skew(v[:3]), skew(v[3:])
+        return np.block([[w, np.zeros((3, 3))], [u, w]])
+
+    def cross_f(v):  # v x* (force) = -(v x)^T
+        return -cross_m(v).T
+
+    def bar(h):  # X(h) u = u x* h
+        return np.column_stack([cross_f(e) @ h for e in np.eye(6)])
+
+    def skew(x):
+        return np.array([[0, -x[2], x[1]], [x[2], 0, -x[0]], [-x[1], x[0], 0]])
+
+    def vec(x):
+        return np.array([0.0 if e is None else e for e in x])
+
+    links = link_terms(chain_constants(robot), list(q), list(np.cos(q)), list(np.sin(q)))
+    n = robot.dof
+    world, point, v = np.eye(3), np.zeros(3), np.zeros(6)
+    motions, velocities, inertias = [], [], []
+    for i, link in enumerate(links):
+        if i > 0 and link.rotation is not None:
+            world = world @ np.array([[0.0 if x is None else x for x in row] for row in link.rotation]).T
+        z = world @ vec(link.axis)
+        spin, slide = link.spin or 0, link.slide or 0
+        s = np.concatenate([spin * z, slide * z + spin * np.cross(point, z)])
+        v = v + s * qd[i]
+        com = point + world @ vec(link.to_com)
+        m = link.mass or 0.0
+        ic = world @ np.array([[0.0 if x is None else x for x in row] for row in link.inertia]) @ world.T
+        k = skew(com)
+        inertias.append(np.block([[ic - m * k @ k, m * k], [-m * k, m * np.eye(3)]]))
+        motions.append(s)
+        velocities.append(v.copy())
+        point = point + world @ vec(link.to_next)
+    tensors = [
+        -(1 - b) * i_ @ cross_m(v_) + (1 - c) * cross_f(v_) @ i_ + c * bar(i_ @ v_)
+        for i_, v_ in zip(inertias, velocities, strict=True)
+    ]
+    out = np.zeros((n, n))
+    for i in range(n):
+        for j in range(n):
+            m_ = max(i, j)
+            ic, bc = sum(inertias[m_:]), sum(tensors[m_:])
+            out[i, j] = motions[i] @ (bc @ motions[j] + ic @ cross_m(velocities[j]) @ motions[j])
+    return out
+
+
+def test_only_the_christoffel_c_has_a_spatial_composite_form():
+    """Of the tensors B(b, c), b and c in {0, 1/2, 1}, only b = c = 1/2 gives an NE* C*: the Christoffel one.
+
+    Why composite bodies serve the Christoffel C and not the paper's bit variants, which choose
+    factors of point accelerations (docs/codegen.md); a spatial dense chain, since planar ones make
+    all variants coincide.
+    """
+    robot = symne.load_robot(ROOT / "benchmarks" / "data" / "dense7.urdf")
+    rng = np.random.default_rng(2)
+    q, qd = rng.uniform(-2, 2, robot.dof), rng.uniform(-2, 2, robot.dof)
+    forms = {(b, c): _spatial_polarization(robot, q, qd, b, c) for b in (0, 0.5, 1) for c in (0, 0.5, 1)}
+    for variant in [*map(str, symne.Variant.all()), "christoffel"]:
+        want = symne.coriolis_matrix(robot, q, qd, variant=variant)
+        matches = [bc for bc, got in forms.items() if np.abs(got - want).max() <= 1e-9 * np.abs(want).max()]
+        assert matches == ([(0.5, 0.5)] if variant == "christoffel" else []), variant
