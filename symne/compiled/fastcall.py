@@ -17,6 +17,7 @@ import hashlib
 import importlib.util
 import os
 import shutil
+import sys
 import sysconfig
 import tempfile
 from functools import lru_cache
@@ -27,6 +28,8 @@ from ..cbuild import CBuildError, compiler, run_compiler
 SOURCE = Path(__file__).with_name("fastcall.c")
 MODULE = "symne_fastcall"
 FLAGS = ("-O2", "-g0", "-shared", "-fPIC", "-std=c99")
+#: macOS links an extension without libpython, leaving its symbols to the interpreter that loads it.
+LINK = ("-undefined", "dynamic_lookup") if sys.platform == "darwin" else ()
 
 
 def enabled() -> bool:
@@ -44,6 +47,7 @@ def _key(cc: str) -> str:
         numpy.__version__,
         shutil.which(cc) or cc,
         *FLAGS,
+        *LINK,
     ]
     return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:16]
 
@@ -59,7 +63,8 @@ def _build(folder: Path, cc: str) -> Path:
     with tempfile.TemporaryDirectory(dir=folder) as temp:
         built = Path(temp) / target.name
         includes = [f"-I{sysconfig.get_paths()['include']}", f"-I{numpy.get_include()}"]
-        run_compiler([cc, *FLAGS, *includes, str(SOURCE), "-o", str(built)], 120.0, "the fast-call extension")
+        command = [cc, *FLAGS, *includes, str(SOURCE), *LINK, "-o", str(built)]
+        run_compiler(command, 120.0, "the fast-call extension")
         os.replace(built, target)  # two processes at once: the second rename replaces an equal file
     return target
 
