@@ -20,7 +20,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -239,9 +239,12 @@ def _summary(kind: str, record: dict) -> str:
 
 def _package_cases(robot, kind, specs, folder, checks, state, options, say, result: GeneratedCases) -> None:
     """Generate, build and load one package; add its cases and C-loop job to ``result``."""
+    from ..codegen.looped import LOOPED_FROM_DOF
     from ..codegen.routines import CATALOGUE
 
     arguments = {s.name: s.arguments for s in CATALOGUE}
+    sweeps = "unrolled" if robot.dof < LOOPED_FROM_DOF else "looped"
+    specs = [replace(s, route=s.route.replace("unrolled", sweeps)) for s in specs]
     names = list(dict.fromkeys(s.routine for s in specs))
     out_dir = folder / f"{robot.name}_{kind}"
     how = "the raw closed form, no CSE: the longest step" if kind == RAW else f"{len(names)} routines, CSE"
@@ -258,8 +261,9 @@ def _package_cases(robot, kind, specs, folder, checks, state, options, say, resu
 
     try:
         route = "recursion" if kind in (REC, COMP) else "closed-form"
-        # Every route as its label says: N sweeps written straight, or composite bodies.
-        representation = "composite" if kind == COMP else "unrolled"
+        # Every route as its label says: composite bodies, or N sweeps written straight (in loops from
+        # LOOPED_FROM_DOF joints on, where straight code would take minutes to generate and build).
+        representation = "composite" if kind == COMP else sweeps
         path = generate_package(
             robot,
             out_dir,

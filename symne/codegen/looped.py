@@ -95,8 +95,9 @@ def composite_is_smaller(robot: Robot) -> frozenset:
     """Which of ``"mass_matrix"`` and ``"christoffel"`` take fewer operations by composite bodies.
 
     From :data:`LOOPED_FROM_DOF` joints on, both (the N sweeps would be loops, which do N^2 link
-    steps at run time).  Below, both forms are derived and CSE'd and the smaller one wins: about a
-    tenth of a second for 7 joints, and the same robot always gives the same choice.  The sweeps of
+    steps at run time).  Below, both forms are derived and CSE'd and the smaller one wins (0.2 s of
+    CPU for a dense 7-joint arm, benchmarks/results/composite-ops.txt), and the same robot always
+    gives the same choice.  The sweeps of
     a sparse DH table fold so many zeros that they stay smaller (lwr3: 1 695 operations against
     2 442 for the Christoffel ``C``, 661 against 816 for ``M``); in the first link's frame composite
     bodies win on dense and most real arms (a dense 7-joint URDF arm: 4 022 against 7 813; the panda:
