@@ -140,7 +140,7 @@ def _generate_in_subprocess(robot_file: Path, out: Path, seed: str):
 def test_same_bytes_across_runs_and_hash_seeds(spatial_robot_file, tmp_path):
     first = _generate_in_subprocess(spatial_robot_file, tmp_path / "a", "0")
     second = _generate_in_subprocess(spatial_robot_file, tmp_path / "b", "4242")
-    assert sorted(first) == ["__init__.py", "build.py", "c_backend.py", "numpy_backend.py"] + [
+    assert sorted(first) == ["__init__.py", "build.py", "c_backend.py", "fastcall.c", "numpy_backend.py"] + [
         "random3_dynamics.c",
         "random3_dynamics.h",
     ]

@@ -1,4 +1,7 @@
-"""symne.compile's single-state fast calls (symne/compiled/fastcall.c) against the Python path they wrap.
+"""Single-state fast calls (symne/codegen/fastcall.c) against the Python paths they wrap.
+
+symne.compile's methods and a generated package's c_backend functions both go through the package's
+fast-call extension (its build.fastcall()).
 
 The extension only shortens the way into C for a float64 state of shape ``(N,)``; every other call,
 and every error, must go to the Python function behind it, with the same numbers and messages.
@@ -18,7 +21,7 @@ import pytest
 import symne
 import symne.compiled.names
 from symne.cbuild import compiler
-from symne.compiled import fastcall
+from symne.codegen import generate_package, import_package
 from symne.errors import ArgumentError
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -30,7 +33,7 @@ pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler: no co
 @pytest.fixture(scope="module", params=["lwr3", str(ARM)], ids=["lwr3", "urdf-arm"])
 def dyn(request):
     d = symne.compile(request.param, fallback=False)
-    if fastcall.extension() is None:
+    if d._engine.fastcall is None:
         pytest.fail("the fast-call extension did not build, though a C compiler is here")
     return d
 
@@ -138,10 +141,38 @@ def test_disabled_or_without_a_compiler_the_python_functions_run(tmp_path):
     assert out["0"][1] == out["1"][1]
 
 
-def test_the_extension_is_built_once_and_atomically(tmp_path, monkeypatch):
-    """Two builds into one folder leave one finished file; a build reuses it."""
-    cc = compiler()
-    first = fastcall._build(tmp_path / "x", cc)
-    stamp = first.stat().st_mtime_ns
-    assert fastcall._build(tmp_path / "x", cc) == first and first.stat().st_mtime_ns == stamp
-    assert [p.name for p in (tmp_path / "x").iterdir()] == [first.name]  # no temporary left behind
+def test_the_extension_is_built_once_and_atomically(dyn, tmp_path, monkeypatch):
+    """A build into a fresh folder leaves one finished file, which the next call reuses."""
+    build = dyn._engine.package.build
+    monkeypatch.setenv("SYMNE_BUILD_DIR", str(tmp_path))
+    first = build.fastcall()
+    (path,) = [p for p in tmp_path.iterdir()]  # no temporary folder left behind
+    assert path.name.startswith("_symne_fastcall_") and first is not None
+    stamp = path.stat().st_mtime_ns
+    assert build.fastcall() is not None and path.stat().st_mtime_ns == stamp
+    monkeypatch.setenv("SYMNE_FASTCALL", "0")
+    assert build.fastcall() is None
+
+
+def test_generated_package_functions_are_fast_calls(tmp_path, monkeypatch):
+    """A package's c_backend: FastCall objects with the cffi functions' numbers, names and docstrings;
+    a NaN still passes through, as the generated functions document."""
+    monkeypatch.setenv("SYMNE_BUILD_DIR", str(tmp_path / "build"))
+    out = generate_package("puma560", tmp_path / "puma560", targets="c")
+    package = import_package(out, "_fastcall_test_puma560")
+    c = package.c_backend
+    rng = np.random.default_rng(4)
+    q, qd, a, b = rng.uniform(-1, 1, size=(4, 6))
+    args = {"q": q, "qd": qd, "qdd": a, "qd_r": a, "qdd_r": b}
+    for name in package.FUNCTIONS:
+        function = getattr(c, name)
+        assert type(function).__name__ == "FastCall" and function.__name__ == name, name
+        assert function.__doc__ == function.fallback.__doc__
+        inputs = [
+            args[x] for x in function.fallback.__code__.co_varnames[: function.fallback.__code__.co_argcount]
+        ]
+        np.testing.assert_array_equal(function(*inputs), function.fallback(*inputs), err_msg=name)
+    bad = qd.copy()
+    bad[2] = np.nan
+    assert np.isnan(c.coriolis_vector(q, bad)).all()
+    assert c.mass_matrix(np.stack([q, q])).shape == (2, 6, 6)

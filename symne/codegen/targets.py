@@ -153,7 +153,15 @@ def _c_package_view(meta, routines, robot=None) -> dict:
     if observer_step.ROUTINE in {r.name for r in routines}:
         observer = observer_step.c_view(meta.prefix, f"{meta.prefix}_{observer_step.ROUTINE}")
     # Written into the standalone build.py: the same flags, the same bytes.
-    return {"observer": observer, "compile_args": cbuild.PACKAGE_BUILD}
+    return {
+        "observer": observer,
+        "compile_args": cbuild.PACKAGE_BUILD,
+        "fastcall_source": FASTCALL_SOURCE.read_text().rstrip("\n"),
+    }
+
+
+#: The single-state entry of a package's C functions (and of symne.compile), copied into each package.
+FASTCALL_SOURCE = Path(__file__).resolve().parent / "fastcall.c"
 
 
 NUMPY = Target(
@@ -171,6 +179,7 @@ C = Target(
         ("dynamics.c.j2", "{prefix}_dynamics.c"),
         ("build.py.j2", "build.py"),
         ("c_backend.py.j2", "c_backend.py"),
+        ("fastcall.c.j2", "fastcall.c"),
     ),
     printer=CPrinter,
     slot=C_SLOT,

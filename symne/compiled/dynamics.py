@@ -38,6 +38,8 @@ class _CEngine:
         self.c_prefix = _c_prefix(package)
         self.double = self.ffi.typeof("double[]")
         self.observer = getattr(module, "MomentumObserver", None)
+        #: The package's fast-call extension (symne.compiled.fastcall), or None.
+        self.fastcall = getattr(module, "_fast", None)
 
     def function(self, name, batch=False):
         return getattr(self.lib, f"{self.c_prefix}_{name}{'_batch' if batch else ''}_checked")
@@ -381,4 +383,4 @@ def _c_call(owner, name, arguments, shape):
 
     call.__name__ = call.__qualname__ = name
     # One float64 state of shape (N,): straight into C from the fast-call extension, if it builds here.
-    return fastcall.wrap(engine.address(name), len(arguments), n, shape, call)
+    return fastcall.wrap(engine.fastcall, engine.address(name), len(arguments), n, shape, call)

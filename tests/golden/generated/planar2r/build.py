@@ -277,6 +277,62 @@ def load():
     return module.ffi, module.lib
 
 
+#: The single-state fast-call extension's source, the same in every package (see ``fastcall``).
+FASTCALL = "fastcall.c"
+FASTCALL_ARGS = ("-O2", "-g0", "-shared", "-fPIC", "-std=c99")
+
+
+def fastcall():
+    """The fast-call extension, built once per interpreter and shared by packages; None if it cannot be had.
+
+    It sends a single float64 state of shape (DOF,) straight into a C function, without cffi's
+    conversion of each array (``c_backend`` wraps its functions with it); every other call goes to
+    the Python function it wraps.  Building it needs the NumPy and Python headers and the C compiler.
+    ``SYMNE_FASTCALL=0`` turns it off.  Never raises: without it the functions are only slower.
+    """
+    if os.environ.get("SYMNE_FASTCALL", "1").strip() == "0":
+        return None
+    try:
+        import numpy
+
+        source = HERE / FASTCALL
+        link = ("-undefined", "dynamic_lookup") if sys.platform == "darwin" else ()
+        digest = hashlib.sha256()
+        for part in (
+            source.read_bytes(),
+            " ".join(FASTCALL_ARGS + link).encode(),
+            sys.implementation.cache_tag.encode(),
+            str(sysconfig.get_config_var("EXT_SUFFIX")).encode(),
+            numpy.__version__.encode(),
+            _compiler_identity().encode(),
+        ):
+            digest.update(hashlib.sha256(part).digest())
+        target = cache_dir() / f"_symne_fastcall_{digest.hexdigest()[:16]}{sysconfig.get_config_var('EXT_SUFFIX')}"
+        if not target.exists():
+            command, path = compiler()
+            if path is None:
+                return None
+            target.parent.mkdir(parents=True, exist_ok=True)
+            workdir = tempfile.mkdtemp(prefix=".build-", dir=target.parent)
+            try:
+                built = Path(workdir) / target.name
+                includes = ["-I" + sysconfig.get_paths()["include"], "-I" + numpy.get_include()]
+                args = [*shlex.split(command), *FASTCALL_ARGS, *includes, str(source), *link, "-o", str(built)]
+                import subprocess
+
+                if subprocess.run(args, capture_output=True, timeout=300, check=False).returncode != 0:
+                    return None
+                os.replace(built, target)  # atomic, as for the extension
+            finally:
+                _remove_tree(workdir)
+        spec = importlib.util.spec_from_file_location("symne_fastcall", target)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        return module
+    except Exception:  # noqa: BLE001 - no fast calls is a slower path, never an error
+        return None
+
+
 def main(argv=None):
     import argparse
 

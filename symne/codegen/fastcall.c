@@ -1,6 +1,7 @@
-/* symne.compiled fast calls: one state from Python into a compiled kernel, with no cffi in between.
+/* Fast calls: one state from Python into a compiled kernel, with no cffi in between.
  *
- * Part of symne (not generated, the same for every robot).  make(address, arity, n, rows, cols,
+ * Part of symne (the same for every robot), copied into every generated package with a C target,
+ * whose build.py builds it once per interpreter (fastcall()).  make(address, arity, n, rows, cols,
  * fallback) returns a callable.  Called with `arity` positional float64 arrays of shape (n,), C
  * contiguous, it allocates the output (n,), (rows, cols) or so, calls the kernel at `address`,
  *     int kernel(const double *a1, ..., const double *a_arity, double *out),
