@@ -150,6 +150,10 @@ def test_the_extension_is_built_once_and_atomically(dyn, tmp_path, monkeypatch):
     assert path.name.startswith("_symne_fastcall_") and first is not None
     stamp = path.stat().st_mtime_ns
     assert build.fastcall() is not None and path.stat().st_mtime_ns == stamp
+    # Another robot's package (its fastcall.c differs in the banner line only) shares the build.
+    other = symne.compile("puma560", fallback=False)._engine.package.build
+    assert other.ROBOT != build.ROBOT and other.fastcall() is not None
+    assert [p.name for p in tmp_path.glob("_symne_fastcall_*")] == [path.name]
     monkeypatch.setenv("SYMNE_FASTCALL", "0")
     assert build.fastcall() is None
 

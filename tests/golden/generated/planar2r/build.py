@@ -299,7 +299,7 @@ def fastcall():
         link = ("-undefined", "dynamic_lookup") if sys.platform == "darwin" else ()
         digest = hashlib.sha256()
         for part in (
-            source.read_bytes(),
+            source.read_bytes().split(b"\n", 1)[-1],  # not the banner line: one build for every robot
             " ".join(FASTCALL_ARGS + link).encode(),
             sys.implementation.cache_tag.encode(),
             str(sysconfig.get_config_var("EXT_SUFFIX")).encode(),
