@@ -201,8 +201,11 @@ def test_a_compile_records_its_extension_prunes_the_old_and_rebuilds_after_a_cle
     (entry,) = store.entries(tmp_path)
     assert entry.current and len(entry.extensions) == 1 and entry.extensions[0].exists()
     assert time.time() - entry.last_used < 600
+    (fast,) = tmp_path.glob("_symne_fastcall_*")  # the packages' shared fast-call build
+    store.prune(root=tmp_path)
+    assert fast.exists()  # in use by every entry: pruning leaves it
     removed, in_use = store.clear(root=tmp_path)
-    assert in_use == [] and not entry.extensions[0].exists()
+    assert in_use == [] and not entry.extensions[0].exists() and not fast.exists()
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert run() == {"backend": "c", "warnings": []}  # a cache miss, built again

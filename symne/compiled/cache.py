@@ -156,6 +156,9 @@ MAX_BYTES = 1 << 30
 LEFTOVER_AGE_S = 24 * 3600.0
 _LEFTOVERS = (".tmp-", ".old-", ".build-")
 _EXTENSION = re.compile(r"_\w+_dynamics_[0-9a-f]{16}\..*")
+#: The packages' shared fast-call extension (their build.fastcall()): in use by every entry, so only
+#: ``clear`` removes it (it is rebuilt, in about a second, when next needed).
+_FASTCALL = re.compile(r"_symne_fastcall_[0-9a-f]{16}\..*")
 _DAY = 86400.0
 
 try:
@@ -356,6 +359,8 @@ def _leftovers(root: Path, now: float, extension_age: float) -> list[Path]:
             elif folder == root and _EXTENSION.fullmatch(path.name) and path not in listed:
                 if old > extension_age:  # a symne codegen package's, or an old symne's: rebuilt when needed
                     found.append(path)
+            elif folder == root and _FASTCALL.fullmatch(path.name) and extension_age < 0:
+                found.append(path)
     return found
 
 
