@@ -576,31 +576,41 @@ def observer_terms(q, qd):
 
 # One float64 state of shape (DOF,) goes straight into the checked C function through the fast-call
 # extension (build.fastcall); everything else, and a state the C refuses (a NaN, which the function
-# below passes through as it always does), goes to the Python function above.
+# above passes through as it always does), goes to the Python function.
 _fast = _fastcall()
-if _fast is not None:
 
-    def _wrap(function, name, arity, rows, cols):
-        address = int(_ffi.cast("uintptr_t", _ffi.addressof(_lib, name)))
-        fast = _fast.make(address, arity, DOF, rows, cols, function)
-        fast.__name__ = fast.__qualname__ = function.__name__
-        fast.__doc__ = function.__doc__
-        return fast
 
-    mass_matrix = _wrap(mass_matrix, "lwr3_mass_matrix_checked", 1, 7, 7)
-    gravity_torques = _wrap(gravity_torques, "lwr3_gravity_torques_checked", 1, 0, 0)
-    coriolis_vector = _wrap(coriolis_vector, "lwr3_coriolis_vector_checked", 2, 0, 0)
-    coriolis_vector_christoffel = _wrap(coriolis_vector_christoffel, "lwr3_coriolis_vector_christoffel_checked", 2, 0, 0)
-    coriolis_matrix_christoffel = _wrap(coriolis_matrix_christoffel, "lwr3_coriolis_matrix_christoffel_checked", 2, 7, 7)
-    coriolis_matrix_ne = _wrap(coriolis_matrix_ne, "lwr3_coriolis_matrix_ne_checked", 2, 7, 7)
-    coriolis_transpose_qd = _wrap(coriolis_transpose_qd, "lwr3_coriolis_transpose_qd_checked", 2, 0, 0)
-    coriolis_transpose_qd_sweeps = _wrap(coriolis_transpose_qd_sweeps, "lwr3_coriolis_transpose_qd_sweeps_checked", 2, 0, 0)
-    coriolis_transpose_qd_christoffel = _wrap(coriolis_transpose_qd_christoffel, "lwr3_coriolis_transpose_qd_christoffel_checked", 2, 0, 0)
-    momentum = _wrap(momentum, "lwr3_momentum_checked", 2, 0, 0)
-    inverse_dynamics = _wrap(inverse_dynamics, "lwr3_inverse_dynamics_checked", 3, 0, 0)
-    passivity_torque = _wrap(passivity_torque, "lwr3_passivity_torque_checked", 4, 0, 0)
-    passivity_torque_christoffel = _wrap(passivity_torque_christoffel, "lwr3_passivity_torque_christoffel_checked", 4, 0, 0)
-    observer_terms = _wrap(observer_terms, "lwr3_observer_terms_checked", 2, 2, 7)
+def _wrap(function, name, shape):
+    """``function`` with its single-state calls sent to the C function ``name`` (output ``shape``).
+
+    ``function`` itself without the fast-call extension; symne.compile wraps its checked methods
+    with this too.
+    """
+    if _fast is None:
+        return function
+    rows, cols = (0, 0) if len(shape) == 1 else shape
+    arity = function.__code__.co_argcount
+    address = int(_ffi.cast("uintptr_t", _ffi.addressof(_lib, name)))
+    fast = _fast.make(address, arity, DOF, rows, cols, function)
+    fast.__name__ = fast.__qualname__ = function.__name__
+    fast.__doc__ = function.__doc__
+    return fast
+
+
+mass_matrix = _wrap(mass_matrix, "lwr3_mass_matrix_checked", (7, 7))
+gravity_torques = _wrap(gravity_torques, "lwr3_gravity_torques_checked", (7,))
+coriolis_vector = _wrap(coriolis_vector, "lwr3_coriolis_vector_checked", (7,))
+coriolis_vector_christoffel = _wrap(coriolis_vector_christoffel, "lwr3_coriolis_vector_christoffel_checked", (7,))
+coriolis_matrix_christoffel = _wrap(coriolis_matrix_christoffel, "lwr3_coriolis_matrix_christoffel_checked", (7, 7))
+coriolis_matrix_ne = _wrap(coriolis_matrix_ne, "lwr3_coriolis_matrix_ne_checked", (7, 7))
+coriolis_transpose_qd = _wrap(coriolis_transpose_qd, "lwr3_coriolis_transpose_qd_checked", (7,))
+coriolis_transpose_qd_sweeps = _wrap(coriolis_transpose_qd_sweeps, "lwr3_coriolis_transpose_qd_sweeps_checked", (7,))
+coriolis_transpose_qd_christoffel = _wrap(coriolis_transpose_qd_christoffel, "lwr3_coriolis_transpose_qd_christoffel_checked", (7,))
+momentum = _wrap(momentum, "lwr3_momentum_checked", (7,))
+inverse_dynamics = _wrap(inverse_dynamics, "lwr3_inverse_dynamics_checked", (7,))
+passivity_torque = _wrap(passivity_torque, "lwr3_passivity_torque_checked", (7,))
+passivity_torque_christoffel = _wrap(passivity_torque_christoffel, "lwr3_passivity_torque_christoffel_checked", (7,))
+observer_terms = _wrap(observer_terms, "lwr3_observer_terms_checked", (2, 7))
 
 
 def _joint_values(value, name):

@@ -17,7 +17,6 @@ import numpy as np
 from ..dynamics import check_states, not_finite
 from ..errors import ArgumentError
 from ..variants import SKEW_CONSISTENT, Variant
-from . import fastcall
 from . import names as R  # noqa: N812
 from .observer import observer_class
 
@@ -38,16 +37,20 @@ class _CEngine:
         self.c_prefix = _c_prefix(package)
         self.double = self.ffi.typeof("double[]")
         self.observer = getattr(module, "MomentumObserver", None)
-        #: The package's fast-call extension (symne.compiled.fastcall), or None.
-        self.fastcall = getattr(module, "_fast", None)
+        #: The package's fast-call extension (its build.fastcall()), or None.
+        self.fastcall = module._fast
+        self._wrap = module._wrap
 
     def function(self, name, batch=False):
         return getattr(self.lib, f"{self.c_prefix}_{name}{'_batch' if batch else ''}_checked")
 
-    def address(self, name) -> int:
-        """The address of the checked single-state C function of ``name`` (for :mod:`.fastcall`)."""
-        pointer = self.ffi.addressof(self.lib, f"{self.c_prefix}_{name}_checked")
-        return int(self.ffi.cast("uintptr_t", pointer))
+    def wrap(self, call, name, shape):
+        """``call`` with its single float64 states sent straight into the checked C function of ``name``.
+
+        The package's own wrapper (``c_backend._wrap``, on its fast-call extension): every other call,
+        and every error, stays with ``call``; without the extension ``call`` is returned as it is.
+        """
+        return self._wrap(call, f"{self.c_prefix}_{name}_checked", shape)
 
     def batch_lanes(self) -> int:
         lanes = getattr(self.lib, f"{self.c_prefix}_batch_lanes", None)
@@ -383,4 +386,4 @@ def _c_call(owner, name, arguments, shape):
 
     call.__name__ = call.__qualname__ = name
     # One float64 state of shape (N,): straight into C from the fast-call extension, if it builds here.
-    return fastcall.wrap(engine.fastcall, engine.address(name), len(arguments), n, shape, call)
+    return engine.wrap(call, name, shape)
