@@ -284,6 +284,45 @@ def test_urdf_robot_agrees_with_pinocchios_urdf_parser(urdf_models):
     assert_agree(robot, model, random_state(rng, robot, batch=(4,)), order=order)
 
 
+def test_compiled_and_generated_composite_bodies_agree_with_pinocchios_urdf_parser(urdf_models, tmp_path):
+    """The Christoffel C and M by composite bodies (symne.composite, in generated C), against
+    Pinocchio's computeCoriolisMatrix and crba on the file as Pinocchio reads it: entry by entry,
+    since Pinocchio's C is the Christoffel one.  Through symne.compile's methods (and the C* it forms
+    as 2 C_chr - C*, compared through C* qd) and a generated package's C functions."""
+    from symne.codegen import generate_package, import_package
+    from symne.compiled import names
+
+    robot, model, order = urdf_models
+    data = model.createData()
+    dyn = symne.compile(str(URDF), fallback=False)
+    package = import_package(
+        generate_package(str(URDF), tmp_path / "arm", targets="c", representation="composite"), "_pin_arm"
+    )
+    assert package.OPERATION_COUNTS["coriolis_matrix_christoffel"]["route"] == "composite bodies"
+    derived = str(names.derived_matrix(dyn.variant)[0])
+    rng = np.random.default_rng(7)
+    ix = np.ix_(order, order)
+    for _ in range(5):
+        s = random_state(rng, robot)
+        q, qd = s["q"], s["qd"]
+        q_pin = np.empty(robot.dof)
+        q_pin[order] = q
+        qd_pin = np.empty(robot.dof)
+        qd_pin[order] = qd
+        qp = pinocchio_configuration(model, q_pin)
+        c = pin.computeCoriolisMatrix(model, data, qp, qd_pin).copy()[ix]
+        m = pin.crba(model, data, qp).copy()
+        m = (np.triu(m) + np.triu(m, 1).T)[ix]
+        for got, want in (
+            (dyn.coriolis_matrix(q, qd, variant="christoffel"), c),
+            (package.c_backend.coriolis_matrix_christoffel(q, qd), c),
+            (dyn.mass_matrix(q), m),
+            (package.c_backend.mass_matrix(q), m),
+            (dyn.coriolis_matrix(q, qd, variant=derived) @ qd, c @ qd),
+        ):
+            assert rel_err(got, want) < TOL
+
+
 def test_urdf_robot_through_to_pinocchio_agrees_too(urdf_models):
     # Three-way: symne's URDF loader + to_pinocchio against the same file read by Pinocchio.
     robot, model, order = urdf_models
