@@ -515,3 +515,19 @@ def test_wheel_ships_the_templates(tmp_path):
     names = set(zipfile.ZipFile(wheel).namelist())
     templates = sorted(p.name for p in (ROOT / "templates").glob("*.j2"))
     assert templates and {f"symne/templates/{t}" for t in templates} <= names
+
+
+def test_packages_keep_routines_whole_longer_than_symne_compile():
+    """Splitting costs run time (c_parts): a package splits above SPLIT_ABOVE, symne.compile from 600."""
+    from symne.codegen import c_parts
+
+    q = sympy.Symbol("q_0")
+    temporaries = [(sympy.Symbol(f"x{k}"), q + k) for k in range(700)]
+    printed = [(t.name, str(e)) for t, e in temporaries]
+    results = [temporaries[-1][0]]
+    assert c_parts.SPLIT_ABOVE > 700 > c_parts.COMPILE_SPLIT_ABOVE
+    assert c_parts.c_parts(temporaries, printed, results, [(0, "x699")]) is None
+    with c_parts.splitting_above(c_parts.COMPILE_SPLIT_ABOVE):
+        split = c_parts.c_parts(temporaries, printed, results, [(0, "x699")])
+    assert split is not None and len(split["parts"]) == 7
+    assert c_parts.c_parts(temporaries, printed, results, [(0, "x699")]) is None  # the block has ended

@@ -7,14 +7,38 @@ therefore split, in order, into parts of :data:`PART_SIZE`; each part is a funct
 (``noinline``, or gcc would inline it back) that reads the temporaries of earlier parts it needs from a
 scratch array ``t`` and stores there those later parts need.  The arithmetic is the same, operation
 for operation, so the numbers are too.
+
+Splitting costs run time: the scratch traffic, and the compiler no longer schedules across parts.  The
+dense random 7R chain's composite Christoffel ``C`` (about 800 temporaries) takes 15-22 % longer split, at
+``-O1`` and at ``-O3 -march=native`` alike.  A package of ``symne codegen`` is built once and called
+for good, so it splits only above :data:`SPLIT_ABOVE`; :func:`symne.compile` builds in the user's
+first call, so it splits from :data:`COMPILE_SPLIT_ABOVE` (:func:`splitting_above`).
 """
 
 from __future__ import annotations
 
-#: Routines with more temporaries than this are split: above it, compile time is what splitting saves
-#: (parts of 100 take the whole dense 7-joint arm from 4.9 s to 3.5 s at -O1); below it, the few percent
-#: of run time the scratch array costs (coriolis_transpose_qd, 527 temporaries, stays one function).
-SPLIT_ABOVE = 600
+import contextlib
+import contextvars
+
+#: Routines of a package with more temporaries than this are split.  Below it a whole dense 7-joint
+#: arm, every routine one function, builds in about 4 s at -O1 (target < 10 s).
+SPLIT_ABOVE = 1000
+#: The same for :func:`symne.compile`, whose cold compile of that arm (three routines of 790-840
+#: temporaries) would take about 25 % longer whole, against its target of 10 s.
+COMPILE_SPLIT_ABOVE = 600
+_split_above = contextvars.ContextVar("split_above", default=None)
+
+
+@contextlib.contextmanager
+def splitting_above(temporaries: int):
+    """Within the block, split routines with more than ``temporaries`` (or :data:`SPLIT_ABOVE`, if fewer)."""
+    token = _split_above.set(temporaries)
+    try:
+        yield
+    finally:
+        _split_above.reset(token)
+
+
 #: Temporaries per part.
 PART_SIZE = 100
 
@@ -36,7 +60,8 @@ def c_parts(temporaries, printed_temporaries, results, printed_results):
         ``{"size": slots of scratch, "parts": [{"loads": [(name, slot)], "temporaries": [(name, code)],
         "stores": [(slot, name)], "results": [(index, code)]}]}``; the last part computes the results.
     """
-    if len(temporaries) <= SPLIT_ABOVE:
+    limit = SPLIT_ABOVE if _split_above.get() is None else min(SPLIT_ABOVE, _split_above.get())
+    if len(temporaries) <= limit:
         return None
     part_of = {symbol.name: k // PART_SIZE for k, (symbol, _) in enumerate(temporaries)}
     count = (len(temporaries) + PART_SIZE - 1) // PART_SIZE

@@ -169,12 +169,14 @@ def _entry(robot, variant, key, directory, temp) -> bool:
 
 
 def _generate(robot, variant, targets, kernels="vector") -> dict[str, str]:
+    from ..codegen import c_parts
     from ..codegen.render import PackageMeta, render_package
     from . import observer, routines, vector
 
     meta = PackageMeta.of(robot, variant, True, targets)
     derived = routines.derive(robot, variant)
-    files = render_package(meta, derived)
+    with c_parts.splitting_above(c_parts.COMPILE_SPLIT_ABOVE):  # a cold compile is the first call
+        files = render_package(meta, derived)
     if "c" in targets:
         vector.add_batch_kernels(files, meta.prefix, robot.dof, derived, mode=kernels)
         observer.add_observer_run(files, meta.prefix)
