@@ -166,6 +166,50 @@ def _next_world(world, rotation):
     return tuple(tuple(total(*(mul(w[c], r[c]) for c in range(3))) for r in rotation) for w in world)
 
 
+def link_motion(link: LinkTerms, world, point):
+    """``S`` of the link's joint about the reference point: a spin about the axis through ``P_i``, a slide.
+
+    ``world`` turns the link's frame into the reference frame (``None``: they coincide); ``point``
+    is ``P_i`` from the reference point (``None``: it is the reference point).
+    """
+    axis = matvec(world, link.axis)
+    linear = vadd(vscale(link.slide, axis), vscale(link.spin, cross(point, axis)))
+    return (vscale(link.spin, axis), linear)
+
+
+def link_inertia(link: LinkTerms, world, point) -> SpatialInertia:
+    """The link's spatial inertia about the reference point (``world``, ``point``: as :func:`link_motion`)."""
+    return _link_inertia(link, world, vadd(point, matvec(world, link.to_com)))
+
+
+def column_vectors(motion, velocity, inertia: SpatialInertia, rate: SpatialInertia, momentum, half):
+    """What row and column ``m`` of ``C`` and ``M`` need of joint ``m`` and the subtree from link ``m`` on.
+
+    ``motion`` is ``S_m``, ``velocity`` link ``m``'s ``v_m``; ``inertia``, ``rate`` and ``momentum``
+    are the subtree sums ``IC_m``, ``dIC_m/dt`` and ``h_m``.  Returns ``(above, tensor_row,
+    inertia_row, motion_rate)``: ``F_m = BC_m S_m + IC_m (v_m x S_m)``, ``G_m = BC_m^T S_m``,
+    ``H_m = IC_m S_m`` and ``v_m x S_m``, with ``2 BC_m S = dIC_m/dt S + S x* h_m`` and
+    ``2 BC_m^T S = dIC_m/dt S - S x* h_m``.
+    """
+    motion_rate = motion_cross(velocity, motion)
+    rate_s, twist = rate.apply(motion), force_cross(motion, momentum)
+    above = _add6(_scale6(half, _add6(rate_s, twist)), inertia.apply(motion_rate))
+    tensor_row = _scale6(half, _add6(rate_s, _neg6(twist)))
+    return above, tensor_row, inertia.apply(motion), motion_rate
+
+
+def coriolis_entry(i: int, j: int, motion_i, above_j, tensor_i, inertia_row_i, motion_j, motion_rate_j):
+    """``C_ij``: ``S_i . F_j`` on and above the diagonal, ``G_i . S_j + H_i . (v_j x S_j)`` below it."""
+    if i <= j:
+        return _dot6(motion_i, above_j)
+    return add(_dot6(tensor_i, motion_j), _dot6(inertia_row_i, motion_rate_j))
+
+
+def mass_entry(inertia_row_i, motion_j):
+    """``M_ij = H_i . S_j`` for ``i >= j`` (the composite-rigid-body algorithm)."""
+    return _dot6(inertia_row_i, motion_j)
+
+
 def christoffel_and_mass(links: Sequence[LinkTerms], qd: Sequence[Scalar], constant=float):
     """The Christoffel ``C(q, qd)`` and ``M(q)`` of a chain, by composite bodies.
 
@@ -191,12 +235,9 @@ def christoffel_and_mass(links: Sequence[LinkTerms], qd: Sequence[Scalar], const
     for i, (link, rate) in enumerate(zip(links, qd, strict=True)):
         if i > 0:
             world = _next_world(world, link.rotation)
-        axis = matvec(world, link.axis)
-        # S_i about the reference point: spin along the axis through P_i, slide along it.
-        linear = vadd(vscale(link.slide, axis), vscale(link.spin, cross(point, axis)))
-        motion = (vscale(link.spin, axis), linear)
+        motion = link_motion(link, world, point)
         velocity = _add6(velocity, _scale6(rate, motion))
-        inertia = _link_inertia(link, world, vadd(point, matvec(world, link.to_com)))
+        inertia = link_inertia(link, world, point)
         motions.append(motion)
         velocities.append(velocity)
         inertias.append(inertia)
@@ -211,23 +252,19 @@ def christoffel_and_mass(links: Sequence[LinkTerms], qd: Sequence[Scalar], const
         subtree_rate[k] = subtree_rate[k + 1] + rates[k]
         subtree_momentum[k] = _add6(subtree_momentum[k + 1], momenta[k])
 
-    motion_rates = [motion_cross(v, s) for v, s in zip(velocities, motions, strict=True)]  # v_j x S_j
-    # 2 BC_m S and 2 BC_m^T S: dIC_m/dt S +- S x* h_m.
-    above, inertia_rows, tensor_rows = [], [], []
-    for m, s in enumerate(motions):
-        rate_s, twist = subtree_rate[m].apply(s), force_cross(s, subtree_momentum[m])
-        above.append(_add6(_scale6(half, _add6(rate_s, twist)), subtree_inertia[m].apply(motion_rates[m])))
-        tensor_rows.append(_scale6(half, _add6(rate_s, _neg6(twist))))
-        inertia_rows.append(subtree_inertia[m].apply(s))
-
+    columns = [
+        column_vectors(*args, half)
+        for args in zip(motions, velocities, subtree_inertia, subtree_rate, subtree_momentum, strict=True)
+    ]
+    above, tensor_rows, inertia_rows, motion_rates = (list(x) for x in zip(*columns, strict=True))
     c = [[None] * n for _ in range(n)]
     mass = [[None] * n for _ in range(n)]
     for i in range(n):
         for j in range(n):
-            if i <= j:
-                c[i][j] = _dot6(motions[i], above[j])
-            else:
-                c[i][j] = add(_dot6(tensor_rows[i], motions[j]), _dot6(inertia_rows[i], motion_rates[j]))
-                mass[i][j] = mass[j][i] = _dot6(inertia_rows[i], motions[j])
-        mass[i][i] = add(_dot6(inertia_rows[i], motions[i]), links[i].rotor)
+            c[i][j] = coriolis_entry(
+                i, j, motions[i], above[j], tensor_rows[i], inertia_rows[i], motions[j], motion_rates[j]
+            )
+            if i > j:
+                mass[i][j] = mass[j][i] = mass_entry(inertia_rows[i], motions[j])
+        mass[i][i] = add(mass_entry(inertia_rows[i], motions[i]), links[i].rotor)
     return c, mass
