@@ -11,7 +11,7 @@ from ..errors import ArgumentError
 from ..model import Robot
 from ..packages import forget_package, import_package  # noqa: F401 (their home before symne.packages)
 from ..variants import FACTORIZATIONS, Variant
-from . import looped
+from . import composite_loops, looped
 from .output import OutputError, check_output_dir, write_package
 from .render import TARGETS, PackageMeta, identifier, render_package
 from .routines import (
@@ -213,10 +213,15 @@ def _render(request: _Request, representation: str, progress, extra_steps: int =
     routines = build_routines(
         dynamics, cse=cse, names=unrolled, progress=derive, christoffel=christoffel, composite=composite
     )
-    code = None
+    # Composite bodies in C: kernels of loops over per-link tables, vectorizable across the links.
+    prefix = identifier(robot.name)
+    own = [r for r in routines if r.name in composite and not r.spec.alias]
+    code = composite_loops.shared_code(robot, prefix, own)
+    routines = [composite_loops.attach(r, prefix) if r in own else r for r in routines]
     if in_loops:
         loop_specs = [spec for spec in specs.values() if spec.name in in_loops]
-        more, code = looped.looped_routines(robot, variant, loop_specs, progress=derive_loop)
+        more, loop_code = looped.looped_routines(robot, variant, loop_specs, progress=derive_loop)
+        code = loop_code if code is None else {t: f"{loop_code[t]}\n{code[t]}" for t in loop_code}
         by_name = {r.name: r for r in routines + more}
         routines = [by_name[name] for name in specs if name in by_name]
     targets = _targets(request.targets(routines)) if callable(request.targets) else request.targets

@@ -83,7 +83,9 @@ class Routine:
         Whether common subexpressions were eliminated (``False`` only for a raw closed form).
     body : dict of str to str, or None
         The printed body per target of a routine of the looped representation
-        (:mod:`symne.codegen.looped`), which has no temporaries or results of its own.
+        (:mod:`symne.codegen.looped`), which has no temporaries or results of its own; or the C
+        body alone of a composite-body routine (:mod:`symne.codegen.composite_loops`), whose
+        temporaries and results the other targets print.
     """
 
     spec: RoutineSpec

@@ -74,9 +74,10 @@ class Target:
         """``routine`` printed for this target, as its templates see it.
 
         A routine of the looped representation (:mod:`.looped`) arrives printed already, for the
-        built-in targets only: ``routine.body[name]``.
+        built-in targets only: ``routine.body[name]``.  A composite-body routine carries its C in
+        loops (:mod:`.composite_loops`) and its expressions for every other target.
         """
-        if routine.body is not None and self.name not in routine.body:
+        if routine.body is not None and self.name not in routine.body and not routine.results:
             raise ArgumentError(
                 f"target {self.name!r}: {routine.name} is in the looped representation, which only "
                 f"{' and '.join(routine.body)} print; generate with representation='unrolled'"
@@ -124,7 +125,7 @@ def template_dirs(names: Sequence[str]) -> tuple[Path, ...]:
 
 
 def _numpy_view(routine, printer, dof: int) -> dict:
-    if routine.body is not None:  # the looped representation: printed already
+    if routine.body is not None and "numpy" in routine.body:  # the looped representation: printed already
         return {"body": routine.body["numpy"]}
     shape = routine.shape
     indices = [(k,) if len(shape) == 1 else divmod(k, dof) for k in range(len(routine.results))]
@@ -135,7 +136,7 @@ def _numpy_view(routine, printer, dof: int) -> dict:
 
 
 def _c_view(routine, printer, dof: int) -> dict:
-    if routine.body is not None:  # the looped representation: printed already
+    if routine.body is not None and "c" in routine.body:  # loops (looped, composite_loops): printed already
         return {"temporaries": [], "results": [], "split": None, "body": routine.body["c"]}
     temporaries = [(t.name, printer.doprint(e)) for t, e in routine.temporaries]
     results = list(enumerate(printer.doprint(e) for e in routine.results))

@@ -16,16 +16,569 @@ static int all_finite(const double *x, size_t size)
     return 1;
 }
 
+/* Composite-body kernels (symne/codegen/composite_loops.py): loops across links, compiled
+   for each x86-64 vector level where the toolchain can choose one at load time
+   (-DSYMNE_NO_LANE_CLONES: do not); plain C elsewhere.  Every level computes the same bits. */
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && defined(__x86_64__) && defined(__GLIBC__) \
+    && !defined(SYMNE_NO_LANE_CLONES)
+#define SYMNE_LANES \
+    __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"), optimize("O3")))
+#else
+#define SYMNE_LANES
+#endif
+
+SYMNE_LANES static void planar2r__composite_christoffel(const double *q, const double *qd, double *out)
+{
+    /* Composite bodies over per-link tables, 1 vector(s) of 8 links (symne/codegen/composite_loops.py). */
+    /* Columns: to_next[0], next_to_com[0], next_to_com[1], mass, inertia[0][0], inertia[1][1], inertia[2][2], rotor. */
+    static const double T[8][8] = {
+        {1.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+        {-0.5, -0.25, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+        {0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+        {2.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+        {0.01, 0.005, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+        {0.2, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+        {0.2, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+        {0.01, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+    };
+    double cos_q[8], sin_q[8];
+    double R[9][8], D[3][8], W[9][8], P[3][8], S[6][8];
+    double X[25][8], F[24][8], row[8];
+    double V[6][8];
+    int i, k, c;
+    for (k = 0; k < 8; ++k) {
+        cos_q[k] = 1.0;
+        sin_q[k] = 0.0;
+    }
+    for (k = 1; k < 2; ++k) {
+        cos_q[k] = cos(q[k]);
+        sin_q[k] = sin(q[k]);
+    }
+    for (k = 0; k < 8; ++k) {
+        const double T0 = T[0][k];
+        const double CQ = cos_q[k];
+        const double SQ = sin_q[k];
+        R[0][k] = CQ;
+        R[1][k] = SQ;
+        R[3][k] = -SQ;
+        R[4][k] = CQ;
+        D[0][k] = T0;
+    }
+    for (k = 0; k < 8; ++k) {
+        W[0][k] = 0.0;
+        W[1][k] = 0.0;
+        W[2][k] = 0.0;
+        W[3][k] = 0.0;
+        W[4][k] = 0.0;
+        W[5][k] = 0.0;
+        W[6][k] = 0.0;
+        W[7][k] = 0.0;
+        W[8][k] = 0.0;
+        P[0][k] = 0.0;
+        P[1][k] = 0.0;
+        P[2][k] = 0.0;
+    }
+    W[0][0] = W[4][0] = W[8][0] = 1.0;
+    for (k = 1; k < 2; ++k) {
+        const double WP0 = W[0][k - 1];
+        const double WP1 = W[1][k - 1];
+        const double WP2 = W[2][k - 1];
+        const double WP3 = W[3][k - 1];
+        const double WP4 = W[4][k - 1];
+        const double WP5 = W[5][k - 1];
+        const double WP6 = W[6][k - 1];
+        const double WP7 = W[7][k - 1];
+        const double WP8 = W[8][k - 1];
+        const double RK0 = R[0][k];
+        const double RK1 = R[1][k];
+        const double RK3 = R[3][k];
+        const double RK4 = R[4][k];
+        const double DP0 = D[0][k - 1];
+        const double PP0 = P[0][k - 1];
+        const double PP1 = P[1][k - 1];
+        const double PP2 = P[2][k - 1];
+        W[0][k] = RK0*WP0 + RK1*WP1;
+        W[1][k] = RK3*WP0 + RK4*WP1;
+        W[2][k] = WP2;
+        W[3][k] = RK0*WP3 + RK1*WP4;
+        W[4][k] = RK3*WP3 + RK4*WP4;
+        W[5][k] = WP5;
+        W[6][k] = RK0*WP6 + RK1*WP7;
+        W[7][k] = RK3*WP6 + RK4*WP7;
+        W[8][k] = WP8;
+        P[0][k] = PP0 + WP0*DP0;
+        P[1][k] = PP1 + WP3*DP0;
+        P[2][k] = PP2 + WP6*DP0;
+    }
+    for (k = 0; k < 8; ++k) {
+        const double W2 = W[2][k];
+        const double W5 = W[5][k];
+        const double W8 = W[8][k];
+        const double P0 = P[0][k];
+        const double P1 = P[1][k];
+        const double P2 = P[2][k];
+        S[0][k] = W2;
+        S[1][k] = W5;
+        S[2][k] = W8;
+        S[3][k] = P1*W8 - P2*W5;
+        S[4][k] = P2*W2 - P0*W8;
+        S[5][k] = P0*W5 - P1*W2;
+    }
+    for (k = 0; k < 2; ++k) {
+        const double VP0 = (k ? V[0][k - 1] : 0.0);
+        const double VP1 = (k ? V[1][k - 1] : 0.0);
+        const double VP2 = (k ? V[2][k - 1] : 0.0);
+        const double VP3 = (k ? V[3][k - 1] : 0.0);
+        const double VP4 = (k ? V[4][k - 1] : 0.0);
+        const double VP5 = (k ? V[5][k - 1] : 0.0);
+        const double S0 = S[0][k];
+        const double S1 = S[1][k];
+        const double S2 = S[2][k];
+        const double S3 = S[3][k];
+        const double S4 = S[4][k];
+        const double S5 = S[5][k];
+        const double QD = qd[k];
+        V[0][k] = VP0 + QD*S0;
+        V[1][k] = VP1 + QD*S1;
+        V[2][k] = VP2 + QD*S2;
+        V[3][k] = VP3 + QD*S3;
+        V[4][k] = VP4 + QD*S4;
+        V[5][k] = VP5 + QD*S5;
+    }
+    for (c = 0; c < 6; ++c) {
+        for (k = 2; k < 8; ++k) V[c][k] = 0.0;
+    }
+    for (k = 0; k < 8; ++k) {
+        const double T0 = T[0][k];
+        const double T1 = T[1][k];
+        const double T2 = T[2][k];
+        const double T3 = T[3][k];
+        const double T4 = T[4][k];
+        const double T5 = T[5][k];
+        const double T6 = T[6][k];
+        const double W0 = W[0][k];
+        const double W1 = W[1][k];
+        const double W2 = W[2][k];
+        const double W3 = W[3][k];
+        const double W4 = W[4][k];
+        const double W5 = W[5][k];
+        const double W6 = W[6][k];
+        const double W7 = W[7][k];
+        const double W8 = W[8][k];
+        const double P0 = P[0][k];
+        const double P1 = P[1][k];
+        const double P2 = P[2][k];
+        const double V0 = V[0][k];
+        const double V1 = V[1][k];
+        const double V2 = V[2][k];
+        const double V3 = V[3][k];
+        const double V4 = V[4][k];
+        const double V5 = V[5][k];
+        const double x0 = T0 + T1;
+        const double x1 = x0*W0 + T2*W1 + P0;
+        const double x2 = x1*T3;
+        const double x3 = x0*W3 + T2*W4 + P1;
+        const double x4 = x3*T3;
+        const double x5 = x0*W6 + T2*W7 + P2;
+        const double x6 = x5*T3;
+        const double x7 = x5*x5*T3;
+        const double x8 = x3*x3*T3;
+        const double x9 = T4*W0*W0 + T5*W1*W1 + T6*W2*W2 + x8 + x7;
+        const double x10 = T6*W5;
+        const double x11 = T5*W4;
+        const double x12 = T4*W0;
+        const double x13 = W3*x12 + W1*x11 + W2*x10 - x2*x3;
+        const double x14 = W6*x12 + T5*W7*W1 + T6*W8*W2 - x2*x5;
+        const double x15 = x1*x1*T3;
+        const double x16 = T5*W4*W4 + T6*W5*W5 + T4*W3*W3 + x7 + x15;
+        const double x17 = T4*W3*W6 + W7*x11 + W8*x10 - x3*x6;
+        const double x18 = T4*W6*W6 + T5*W7*W7 + T6*W8*W8 + x8 + x15;
+        const double x19 = x4*V2;
+        const double x20 = T3*V3;
+        const double x21 = x6*V1;
+        const double x22 = T3*V4;
+        const double x23 = x6*V0;
+        const double x24 = x2*V2;
+        const double x25 = T3*V5;
+        const double x26 = x2*V1;
+        const double x27 = x4*V0;
+        const double x28 = 2*x4*V4;
+        const double x29 = 2*x6*V5;
+        const double x30 = 2*V2*x13;
+        const double x31 = 2*V1*x14;
+        const double x32 = x4*V3;
+        const double x33 = x2*V4;
+        const double x34 = V0*x14;
+        const double x35 = V1*x17;
+        const double x36 = x6*V3;
+        const double x37 = x2*V5;
+        const double x38 = V0*x13;
+        const double x39 = V2*x17;
+        const double x40 = 2*x2*V3;
+        const double x41 = 2*V0*x17;
+        const double x42 = x6*V4;
+        const double x43 = x4*V5;
+        const double x44 = V1*x13;
+        const double x45 = V2*x14;
+        X[0][k] = T3;
+        X[1][k] = x2;
+        X[2][k] = x4;
+        X[3][k] = x6;
+        X[4][k] = x9;
+        X[5][k] = x13;
+        X[6][k] = x14;
+        X[7][k] = x16;
+        X[8][k] = x17;
+        X[9][k] = x18;
+        X[10][k] = x21 + x20 - x19;
+        X[11][k] = x24 - x23 + x22;
+        X[12][k] = x27 - x26 + x25;
+        X[13][k] = x31 - x30 + x29 + x28;
+        X[14][k] = x35 - V2*x16 - x34 + x9*V2 - (x33 + x32);
+        X[15][k] = -x39 - x9*V1 + V1*x18 + x38 - (x37 + x36);
+        X[16][k] = x30 - x41 + x29 + x40;
+        X[17][k] = x45 - x44 + V0*x16 - V0*x18 - (x43 + x42);
+        X[18][k] = x41 - x31 + x28 + x40;
+        X[19][k] = x9*V0 + x44 - x42 + x45 + x43;
+        X[20][k] = x38 + V1*x16 + x39 - x37 + x36;
+        X[21][k] = x34 + x35 + V2*x18 - x32 + x33;
+        X[22][k] = x20 - (x19 - x21);
+        X[23][k] = x22 - (x23 - x24);
+        X[24][k] = x25 - (x26 - x27);
+    }
+    for (k = 0; k >= 0; --k) {
+        for (c = 0; c < 25; ++c) X[c][k] += X[c][k + 1];
+    }
+    for (k = 0; k < 8; ++k) {
+        const double S0 = S[0][k];
+        const double S1 = S[1][k];
+        const double S2 = S[2][k];
+        const double S3 = S[3][k];
+        const double S4 = S[4][k];
+        const double S5 = S[5][k];
+        const double X0 = X[0][k];
+        const double X1 = X[1][k];
+        const double X2 = X[2][k];
+        const double X3 = X[3][k];
+        const double X4 = X[4][k];
+        const double X5 = X[5][k];
+        const double X6 = X[6][k];
+        const double X7 = X[7][k];
+        const double X8 = X[8][k];
+        const double X9 = X[9][k];
+        const double X10 = X[10][k];
+        const double X11 = X[11][k];
+        const double X12 = X[12][k];
+        const double X13 = X[13][k];
+        const double X14 = X[14][k];
+        const double X15 = X[15][k];
+        const double X16 = X[16][k];
+        const double X17 = X[17][k];
+        const double X18 = X[18][k];
+        const double X19 = X[19][k];
+        const double X20 = X[20][k];
+        const double X21 = X[21][k];
+        const double X22 = X[22][k];
+        const double X23 = X[23][k];
+        const double X24 = X[24][k];
+        const double V0 = V[0][k];
+        const double V1 = V[1][k];
+        const double V2 = V[2][k];
+        const double V3 = V[3][k];
+        const double V4 = V[4][k];
+        const double V5 = V[5][k];
+        const double x0 = S1*X21 - S2*X20 - S5*X23 + S4*X24;
+        const double x1 = S0*X13 + S1*X14 + S2*X15 - S4*X12 + S5*X11;
+        const double x2 = S4*V0 - S3*V1 - S0*V4 + S1*V3;
+        const double x3 = S1*V0 - S0*V1;
+        const double x4 = S0*V2 - S2*V0;
+        const double x5 = S3*V2 - S5*V0 - S2*V3 + S0*V5;
+        const double x6 = S2*V1 - S1*V2;
+        const double x7 = S2*X19 - S0*X21 - S3*X24 + S5*X22;
+        const double x8 = S0*X14 + S1*X16 + S2*X17 - S5*X10 + S3*X12;
+        const double x9 = S5*V1 - S4*V2 - S1*V5 + S2*V4;
+        const double x10 = S0*X20 - S1*X19 - S4*X22 + S3*X23;
+        const double x11 = S0*X15 + S1*X17 + S2*X18 - S3*X11 + S4*X10;
+        const double x12 = -(S2*X11 - S1*X12);
+        const double x13 = S1*X24 - S2*X23;
+        const double x14 = -(S0*X12 - S2*X10);
+        const double x15 = S2*X22 - S0*X24;
+        const double x16 = -(S1*X10 - S0*X11);
+        const double x17 = S0*X23 - S1*X22;
+        F[0][k] = x6*X4 - x5*X3 + x4*X5 + x3*X6 + x2*X2 + (1.0/2.0)*(x1 + x0);
+        F[1][k] = x6*X5 + x4*X7 + x3*X8 - x2*X1 + x9*X3 + (1.0/2.0)*(x8 + x7);
+        F[2][k] = x6*X6 + x5*X1 + x4*X8 + x3*X9 - x9*X2 + (1.0/2.0)*(x11 + x10);
+        F[3][k] = x9*X0 - (x3*X2 - x4*X3) + (1.0/2.0)*(x13 + x12);
+        F[4][k] = x5*X0 - (x6*X3 - x3*X1) + (1.0/2.0)*(x15 + x14);
+        F[5][k] = x2*X0 - (x4*X1 - x6*X2) + (1.0/2.0)*(x17 + x16);
+        F[6][k] = (1.0/2.0)*(x1 - x0);
+        F[7][k] = (1.0/2.0)*(x8 - x7);
+        F[8][k] = (1.0/2.0)*(x11 - x10);
+        F[9][k] = (1.0/2.0)*(x12 - x13);
+        F[10][k] = (1.0/2.0)*(x14 - x15);
+        F[11][k] = (1.0/2.0)*(x16 - x17);
+        F[12][k] = S0*X4 + S1*X5 + S2*X6 - S4*X3 + S5*X2;
+        F[13][k] = S0*X5 + S1*X7 + S2*X8 - S5*X1 + S3*X3;
+        F[14][k] = S0*X6 + S1*X8 + S2*X9 - S3*X2 + S4*X1;
+        F[15][k] = S3*X0 - (S2*X2 - S1*X3);
+        F[16][k] = S4*X0 - (S0*X3 - S2*X1);
+        F[17][k] = S5*X0 - (S1*X1 - S0*X2);
+        F[18][k] = x6;
+        F[19][k] = x4;
+        F[20][k] = x3;
+        F[21][k] = x9;
+        F[22][k] = x5;
+        F[23][k] = x2;
+    }
+    for (i = 0; i < 2; ++i) {
+        const double SI0 = S[0][i];
+        const double SI1 = S[1][i];
+        const double SI2 = S[2][i];
+        const double SI3 = S[3][i];
+        const double SI4 = S[4][i];
+        const double SI5 = S[5][i];
+        const double GI0 = F[6][i];
+        const double GI1 = F[7][i];
+        const double GI2 = F[8][i];
+        const double GI3 = F[9][i];
+        const double GI4 = F[10][i];
+        const double GI5 = F[11][i];
+        const double HI0 = F[12][i];
+        const double HI1 = F[13][i];
+        const double HI2 = F[14][i];
+        const double HI3 = F[15][i];
+        const double HI4 = F[16][i];
+        const double HI5 = F[17][i];
+        for (k = 0; k < 8; ++k) {
+            const double S0 = S[0][k];
+            const double S1 = S[1][k];
+            const double S2 = S[2][k];
+            const double S3 = S[3][k];
+            const double S4 = S[4][k];
+            const double S5 = S[5][k];
+            const double FA0 = F[0][k];
+            const double FA1 = F[1][k];
+            const double FA2 = F[2][k];
+            const double FA3 = F[3][k];
+            const double FA4 = F[4][k];
+            const double FA5 = F[5][k];
+            const double FD0 = F[18][k];
+            const double FD1 = F[19][k];
+            const double FD2 = F[20][k];
+            const double FD3 = F[21][k];
+            const double FD4 = F[22][k];
+            const double FD5 = F[23][k];
+            const double upper = SI0*FA0 + SI4*FA4 + SI1*FA1 + SI2*FA2 + SI5*FA5 + SI3*FA3;
+            const double lower = S0*GI0 + S1*GI1 + S2*GI2 + FD4*HI4 + S5*GI5 + S4*GI4 + S3*GI3 + FD0*HI0 + FD3*HI3 + FD5*HI5 + FD2*HI2 + FD1*HI1;
+            row[k] = k >= i ? upper : lower;
+        }
+        for (k = 0; k < 2; ++k) out[i * 2 + k] = row[k];
+    }
+}
+
+SYMNE_LANES static void planar2r__composite_mass(const double *q, double *out)
+{
+    /* Composite bodies over per-link tables, 1 vector(s) of 8 links (symne/codegen/composite_loops.py). */
+    /* Columns: to_next[0], next_to_com[0], next_to_com[1], mass, inertia[0][0], inertia[1][1], inertia[2][2], rotor. */
+    static const double T[8][8] = {
+        {1.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+        {-0.5, -0.25, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+        {0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+        {2.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+        {0.01, 0.005, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+        {0.2, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+        {0.2, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+        {0.01, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+    };
+    double cos_q[8], sin_q[8];
+    double R[9][8], D[3][8], W[9][8], P[3][8], S[6][8];
+    double X[10][8], F[6][8], row[8];
+    int i, k, c;
+    for (k = 0; k < 8; ++k) {
+        cos_q[k] = 1.0;
+        sin_q[k] = 0.0;
+    }
+    for (k = 1; k < 2; ++k) {
+        cos_q[k] = cos(q[k]);
+        sin_q[k] = sin(q[k]);
+    }
+    for (k = 0; k < 8; ++k) {
+        const double T0 = T[0][k];
+        const double CQ = cos_q[k];
+        const double SQ = sin_q[k];
+        R[0][k] = CQ;
+        R[1][k] = SQ;
+        R[3][k] = -SQ;
+        R[4][k] = CQ;
+        D[0][k] = T0;
+    }
+    for (k = 0; k < 8; ++k) {
+        W[0][k] = 0.0;
+        W[1][k] = 0.0;
+        W[2][k] = 0.0;
+        W[3][k] = 0.0;
+        W[4][k] = 0.0;
+        W[5][k] = 0.0;
+        W[6][k] = 0.0;
+        W[7][k] = 0.0;
+        W[8][k] = 0.0;
+        P[0][k] = 0.0;
+        P[1][k] = 0.0;
+        P[2][k] = 0.0;
+    }
+    W[0][0] = W[4][0] = W[8][0] = 1.0;
+    for (k = 1; k < 2; ++k) {
+        const double WP0 = W[0][k - 1];
+        const double WP1 = W[1][k - 1];
+        const double WP2 = W[2][k - 1];
+        const double WP3 = W[3][k - 1];
+        const double WP4 = W[4][k - 1];
+        const double WP5 = W[5][k - 1];
+        const double WP6 = W[6][k - 1];
+        const double WP7 = W[7][k - 1];
+        const double WP8 = W[8][k - 1];
+        const double RK0 = R[0][k];
+        const double RK1 = R[1][k];
+        const double RK3 = R[3][k];
+        const double RK4 = R[4][k];
+        const double DP0 = D[0][k - 1];
+        const double PP0 = P[0][k - 1];
+        const double PP1 = P[1][k - 1];
+        const double PP2 = P[2][k - 1];
+        W[0][k] = RK0*WP0 + RK1*WP1;
+        W[1][k] = RK3*WP0 + RK4*WP1;
+        W[2][k] = WP2;
+        W[3][k] = RK0*WP3 + RK1*WP4;
+        W[4][k] = RK3*WP3 + RK4*WP4;
+        W[5][k] = WP5;
+        W[6][k] = RK0*WP6 + RK1*WP7;
+        W[7][k] = RK3*WP6 + RK4*WP7;
+        W[8][k] = WP8;
+        P[0][k] = PP0 + WP0*DP0;
+        P[1][k] = PP1 + WP3*DP0;
+        P[2][k] = PP2 + WP6*DP0;
+    }
+    for (k = 0; k < 8; ++k) {
+        const double W2 = W[2][k];
+        const double W5 = W[5][k];
+        const double W8 = W[8][k];
+        const double P0 = P[0][k];
+        const double P1 = P[1][k];
+        const double P2 = P[2][k];
+        S[0][k] = W2;
+        S[1][k] = W5;
+        S[2][k] = W8;
+        S[3][k] = P1*W8 - P2*W5;
+        S[4][k] = P2*W2 - P0*W8;
+        S[5][k] = P0*W5 - P1*W2;
+    }
+    for (k = 0; k < 8; ++k) {
+        const double T0 = T[0][k];
+        const double T1 = T[1][k];
+        const double T2 = T[2][k];
+        const double T3 = T[3][k];
+        const double T4 = T[4][k];
+        const double T5 = T[5][k];
+        const double T6 = T[6][k];
+        const double W0 = W[0][k];
+        const double W1 = W[1][k];
+        const double W2 = W[2][k];
+        const double W3 = W[3][k];
+        const double W4 = W[4][k];
+        const double W5 = W[5][k];
+        const double W6 = W[6][k];
+        const double W7 = W[7][k];
+        const double W8 = W[8][k];
+        const double P0 = P[0][k];
+        const double P1 = P[1][k];
+        const double P2 = P[2][k];
+        const double x0 = T0 + T1;
+        const double x1 = x0*W0 + T2*W1 + P0;
+        const double x2 = x0*W3 + T2*W4 + P1;
+        const double x3 = x2*T3;
+        const double x4 = x0*W6 + T2*W7 + P2;
+        const double x5 = x4*T3;
+        const double x6 = x4*x4*T3;
+        const double x7 = x2*x2*T3;
+        const double x8 = T6*W5;
+        const double x9 = T5*W4;
+        const double x10 = T4*W0;
+        const double x11 = x1*x1*T3;
+        X[0][k] = T3;
+        X[1][k] = x1*T3;
+        X[2][k] = x3;
+        X[3][k] = x5;
+        X[4][k] = T4*W0*W0 + T6*W2*W2 + x7 + T5*W1*W1 + x6;
+        X[5][k] = W3*x10 + x9*W1 + x8*W2 - x1*x3;
+        X[6][k] = W6*x10 + T6*W8*W2 + T5*W7*W1 - x1*x5;
+        X[7][k] = T4*W3*W3 + T5*W4*W4 + T6*W5*W5 + x6 + x11;
+        X[8][k] = T4*W3*W6 + x9*W7 + x8*W8 - x4*x3;
+        X[9][k] = T4*W6*W6 + T5*W7*W7 + T6*W8*W8 + x7 + x11;
+    }
+    for (k = 0; k >= 0; --k) {
+        for (c = 0; c < 10; ++c) X[c][k] += X[c][k + 1];
+    }
+    for (k = 0; k < 8; ++k) {
+        const double S0 = S[0][k];
+        const double S1 = S[1][k];
+        const double S2 = S[2][k];
+        const double S3 = S[3][k];
+        const double S4 = S[4][k];
+        const double S5 = S[5][k];
+        const double X0 = X[0][k];
+        const double X1 = X[1][k];
+        const double X2 = X[2][k];
+        const double X3 = X[3][k];
+        const double X4 = X[4][k];
+        const double X5 = X[5][k];
+        const double X6 = X[6][k];
+        const double X7 = X[7][k];
+        const double X8 = X[8][k];
+        const double X9 = X[9][k];
+        F[0][k] = S0*X4 + S1*X5 + S2*X6 - S4*X3 + S5*X2;
+        F[1][k] = S0*X5 + S1*X7 + S2*X8 - S5*X1 + S3*X3;
+        F[2][k] = S0*X6 + S1*X8 + S2*X9 - S3*X2 + S4*X1;
+        F[3][k] = S3*X0 - (S2*X2 - S1*X3);
+        F[4][k] = S4*X0 - (S0*X3 - S2*X1);
+        F[5][k] = S5*X0 - (S1*X1 - S0*X2);
+    }
+    for (i = 0; i < 2; ++i) {
+        const double SI0 = S[0][i];
+        const double SI1 = S[1][i];
+        const double SI2 = S[2][i];
+        const double SI3 = S[3][i];
+        const double SI4 = S[4][i];
+        const double SI5 = S[5][i];
+        const double HI0 = F[0][i];
+        const double HI1 = F[1][i];
+        const double HI2 = F[2][i];
+        const double HI3 = F[3][i];
+        const double HI4 = F[4][i];
+        const double HI5 = F[5][i];
+        const double RI = T[7][i];
+        for (k = 0; k < 8; ++k) {
+            const double S0 = S[0][k];
+            const double S1 = S[1][k];
+            const double S2 = S[2][k];
+            const double S3 = S[3][k];
+            const double S4 = S[4][k];
+            const double S5 = S[5][k];
+            const double F0 = F[0][k];
+            const double F1 = F[1][k];
+            const double F2 = F[2][k];
+            const double F3 = F[3][k];
+            const double F4 = F[4][k];
+            const double F5 = F[5][k];
+            const double upper = F0*SI0 + F1*SI1 + F5*SI5 + F2*SI2 + F4*SI4 + F3*SI3;
+            const double lower = S0*HI0 + S1*HI1 + S3*HI3 + S2*HI2 + S5*HI5 + S4*HI4;
+            row[k] = (k <= i ? lower : upper) + (k == i ? RI : 0.0);
+        }
+        for (k = 0; k < 2; ++k) out[i * 2 + k] = row[k];
+    }
+}
 void planar2r_mass_matrix(const double *q, double *out)
 {
-    const double x0 = 0.25*cos(q[1]);
-    const double x1 = 1 + x0;
-    const double x2 = x1*x1 + 0.0625*sin(q[1])*sin(q[1]);
-    const double x3 = 0.05 + x2 - x1;
-    out[0] = 0.78 + x2;
-    out[1] = x3;
-    out[2] = x3;
-    out[3] = x3 - x0;
+    planar2r__composite_mass(q, out);
 }
 
 void planar2r_mass_matrix_batch(size_t count, const double *q, double *out)
@@ -179,16 +732,7 @@ int planar2r_coriolis_vector_christoffel_batch_checked(size_t count, const doubl
 
 void planar2r_coriolis_matrix_christoffel(const double *q, const double *qd, double *out)
 {
-    const double x0 = sin(q[1]);
-    const double x1 = 0.25*x0;
-    const double x2 = -x1*qd[1];
-    const double x3 = x2 - x1*qd[0];
-    const double x4 = qd[0] + qd[1];
-    const double x5 = 0.5*x0;
-    out[0] = x2;
-    out[1] = x3;
-    out[2] = (1.0/2.0)*(-x5*qd[1] + x4*x5);
-    out[3] = x3 + x1*x4;
+    planar2r__composite_christoffel(q, qd, out);
 }
 
 void planar2r_coriolis_matrix_christoffel_batch(size_t count, const double *q, const double *qd, double *out)
