@@ -99,7 +99,8 @@ def christoffel_route(robot) -> str:
     from symne.codegen.looped import composite_names
 
     composite = "coriolis_matrix_christoffel" in composite_names("auto", robot)
-    return "composite bodies" if composite else "N sweeps"
+    # In C, composite bodies are loops over per-link tables (symne/codegen/composite_loops.py).
+    return "composite bodies (C: loops across links)" if composite else "N sweeps"
 
 
 def states(robot, seed: int):
@@ -247,8 +248,9 @@ def table(result: dict) -> str:
         f"(the library build: the wheel's own code); ns per call, best of {result['repeat']} repeats "
         "(median); ratio = Pinocchio / symne (> 1: symne faster)",
         "symne's coriolis_matrix_christoffel: the route symne codegen takes by default (NE* with every bit "
-        "1/2: its N columns by composite bodies in a dense chain, as N sweeps in a sparse DH table; the "
-        "route is named per robot); 'closed form' = --christoffel closed-form; 'symne at -O2' = the same "
+        "1/2: its N columns by composite bodies, in C loops vectorized across links, in a dense chain; as "
+        "N sweeps in a sparse DH table; the route is named per robot); 'closed form' = --christoffel "
+        "closed-form; 'symne at -O2' = the same "
         f"C compiled with the C loop's flags ({' '.join(C_LOOP_CFLAGS)}, symne.bench.c_loop)",
     ]
     for r in result["robots"]:

@@ -111,27 +111,41 @@ int main(void) {{
 """
 
 
-@pytest.mark.skipif(not _clone_support(), reason="vector clones need x86-64, glibc and GCC 11 or later")
-def test_the_vector_clones_give_the_same_bits_as_plain_c(tmp_path):
-    robot = symne.load_robot(ROOT / "benchmarks" / "data" / "dense7.urdf")
-    path = generate_package(
-        robot, tmp_path / "pkg", targets="c", routines=ROUTINES[:1], representation="composite"
-    )
+def _run(tmp_path, robot, label, extra):
+    """The package's Christoffel C at 200 random states, built with ``extra`` flags: the printed doubles."""
+    path = tmp_path / "pkg"
+    if not path.exists():
+        generate_package(robot, path, targets="c", routines=ROUTINES, representation="composite")
     prefix = next(path.glob("*_dynamics.c")).name[: -len("_dynamics.c")]
     (tmp_path / "main.c").write_text(HARNESS.format(prefix=prefix, n=robot.dof))
-    sources = [tmp_path / "main.c", path / f"{prefix}_dynamics.c"]
-    flags = ("-std=c99", "-O1", "-ffp-contract=off")
-    outputs = []
-    for extra in ((), ("-DSYMNE_NO_LANE_CLONES",)):
-        exe = tmp_path / f"run{len(outputs)}" / "run"
-        exe.parent.mkdir()
-        try:
-            build_program(sources, exe, flags=(*flags, *extra), include_dirs=[path])
-        except CBuildError as e:  # pragma: no cover - the probe above said the toolchain can
-            pytest.fail(str(e))
-        outputs.append(run_program([str(exe)], 60, "the clone check"))
-    symbols = subprocess.run(
-        ["nm", str(tmp_path / "run0" / f"{prefix}_dynamics.o")], capture_output=True, text=True
-    )
-    assert "__composite_christoffel.arch_x86_64_v4" in symbols.stdout  # the clones were built
-    assert outputs[0] == outputs[1]
+    exe = tmp_path / label / "run"
+    exe.parent.mkdir()
+    flags = ("-std=c99", "-O1", "-ffp-contract=off", "-Wall", "-Wextra", "-Werror", "-pedantic", *extra)
+    try:
+        build_program(
+            [tmp_path / "main.c", path / f"{prefix}_dynamics.c"], exe, flags=flags, include_dirs=[path]
+        )
+    except CBuildError as e:
+        pytest.fail(str(e))
+    return [float.fromhex(x) for x in run_program([str(exe)], 60, "the lane check").split()], exe.parent
+
+
+def test_both_c_forms_compile_cleanly_and_agree(tmp_path):
+    """``SYMNE_LANE_LOOPS`` 1 (the kernels) and 0 (the straight-line code) build without a warning."""
+    robot = random_robot(np.random.default_rng(5), 9, helical=True)
+    loops, _ = _run(tmp_path, robot, "loops", ("-DSYMNE_LANE_LOOPS=1",))
+    straight, _ = _run(tmp_path, robot, "straight", ("-DSYMNE_LANE_LOOPS=0",))
+    scale = 1 + max(map(abs, straight))
+    assert max(abs(a - b) for a, b in zip(loops, straight, strict=True)) <= 1e-12 * scale
+    assert loops != straight  # two derivations of one matrix, not one code path twice
+
+
+@pytest.mark.skipif(not _clone_support(), reason="vector clones need x86-64, glibc and GCC 11 or later")
+def test_the_vector_clones_give_the_same_bits_as_plain_loops(tmp_path):
+    robot = symne.load_robot(ROOT / "benchmarks" / "data" / "dense7.urdf")
+    cloned, folder = _run(tmp_path, robot, "cloned", ())
+    plain, _ = _run(tmp_path, robot, "plain", ("-DSYMNE_NO_LANE_CLONES", "-DSYMNE_LANE_LOOPS=1"))
+    objects = " ".join(str(o) for o in folder.glob("*_dynamics.o"))
+    symbols = subprocess.run(f"nm {objects}", shell=True, capture_output=True, text=True).stdout
+    assert "__composite_christoffel.arch_x86_64_v4" in symbols  # the clones were built, and are used
+    assert cloned == plain

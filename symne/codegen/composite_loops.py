@@ -17,6 +17,11 @@ that module's own per-link function (:func:`~symne.composite.link_motion`,
 symbols for the table entries and the lane's quantities, CSE'd and printed once, whatever N.  Only the C
 target has this form; NumPy keeps the unrolled expressions, which are already vectorized over a batch.
 
+A build that cannot vectorize the loops would run them one link at a time, which on a sparse arm is
+slower than the straight-line code (benchmarks/results/composite-loops-ab.txt).  So the C keeps both:
+the routines call the kernels where the toolchain compiles them for the machine's vector level
+(:data:`LANES_MACRO`: GCC 11 or later, x86-64, glibc), and run their straight-line code elsewhere.
+
 An entry that is the same 0, 1 or -1 on every link (the zeros of a DH rotation, the weights of a chain
 of revolute joints) is that number in the bodies, not a table column, as in :mod:`.looped`.
 """
@@ -357,19 +362,29 @@ def _entries_c(w: _Writer, t: LinkTables, christoffel: bool, lane_s) -> None:
     w.say(f"        {pick}", "    }", f"    for (k = 0; k < {n}; ++k) out[i * {n} + k] = row[k];", "}")
 
 
-#: Before each kernel: on x86-64 with glibc and GCC 11 or later, the kernel is compiled for three vector
+#: Before the kernels.  On x86-64 with glibc and GCC 11 or later each kernel is compiled for three vector
 #: levels (AVX-512, AVX2, baseline) and the loader picks the machine's, so a package built at -O1 without
-#: -march runs its loops vectorized.  Every level does each link's arithmetic in the same order without
-#: contraction (the build's -ffp-contract=off holds), so the results are the same bits on every machine.
+#: -march runs its loops vectorized; there the routines call the kernels.  Elsewhere the loops would run
+#: one link at a time, slower than the straight-line code on a sparse arm, so the routines keep that code
+#: (``SYMNE_LANE_LOOPS`` = 1 or 0 chooses either way).  Every level does each link's arithmetic in the
+#: same order without contraction (the build's -ffp-contract=off holds): the same bits on every machine.
 LANES_MACRO = """/* Composite-body kernels (symne/codegen/composite_loops.py): loops across links, compiled
-   for each x86-64 vector level where the toolchain can choose one at load time
-   (-DSYMNE_NO_LANE_CLONES: do not); plain C elsewhere.  Every level computes the same bits. */
+   for each x86-64 vector level where the toolchain can choose one at load time; there the routines
+   call them.  Elsewhere the routines keep their straight-line code.  -DSYMNE_LANE_LOOPS=1 or 0 chooses
+   either way; -DSYMNE_NO_LANE_CLONES compiles the kernels once, with the build's flags.  Every vector
+   level computes the same bits. */
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && defined(__x86_64__) && defined(__GLIBC__) \\
     && !defined(SYMNE_NO_LANE_CLONES)
 #define SYMNE_LANES \\
     __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"), optimize("O3")))
+#ifndef SYMNE_LANE_LOOPS
+#define SYMNE_LANE_LOOPS 1
+#endif
 #else
 #define SYMNE_LANES
+#ifndef SYMNE_LANE_LOOPS
+#define SYMNE_LANE_LOOPS 0
+#endif
 #endif"""
 
 
@@ -388,7 +403,11 @@ def c_kernel(robot: Robot, what: str, prefix: str) -> str:
 
 
 def attach(routine, prefix: str):
-    """``routine`` (one of :data:`ROUTINES`) calling its composite-body kernel in C."""
+    """``routine`` (one of :data:`ROUTINES`) calling its composite-body kernel in C where it vectorizes.
+
+    The routine keeps its expressions: the C prints them for the builds without vector clones
+    (:data:`LANES_MACRO`), and every other target prints them as before.
+    """
     what = ROUTINES[routine.name]
     call = f"    {kernel_name(prefix, what)}(q, {'qd, ' if what == 'christoffel' else ''}out);"
     return dataclasses.replace(routine, body={"c": call})
@@ -400,4 +419,4 @@ def shared_code(robot: Robot, prefix: str, routines) -> dict | None:
     if not kinds:
         return None
     kernels = [c_kernel(robot, what, prefix) for what in kinds]
-    return {"c": "\n\n".join([LANES_MACRO, *kernels]), "numpy": ""}
+    return {"c": "\n\n".join([LANES_MACRO, "#if SYMNE_LANE_LOOPS", *kernels, "#endif"]), "numpy": ""}

@@ -136,16 +136,20 @@ def _numpy_view(routine, printer, dof: int) -> dict:
 
 
 def _c_view(routine, printer, dof: int) -> dict:
-    if routine.body is not None and "c" in routine.body:  # loops (looped, composite_loops): printed already
-        return {"temporaries": [], "results": [], "split": None, "body": routine.body["c"]}
+    lanes = None if routine.body is None else routine.body.get("c")
+    if lanes is not None and not routine.results:  # the looped representation: printed already
+        return {"temporaries": [], "results": [], "split": None, "body": lanes}
     temporaries = [(t.name, printer.doprint(e)) for t, e in routine.temporaries]
     results = list(enumerate(printer.doprint(e) for e in routine.results))
-    return {
+    view = {
         "temporaries": temporaries,
         "results": results,
         # A large routine is a chain of functions: gcc's time grows about quadratically with a function.
         "split": c_parts(routine.temporaries, temporaries, routine.results, results),
     }
+    if lanes is not None:  # composite bodies: loops across links where the build vectorizes them
+        view["lanes"] = lanes
+    return view
 
 
 def _c_package_view(meta, routines, robot=None) -> dict:

@@ -17,15 +17,25 @@ static int all_finite(const double *x, size_t size)
 }
 
 /* Composite-body kernels (symne/codegen/composite_loops.py): loops across links, compiled
-   for each x86-64 vector level where the toolchain can choose one at load time
-   (-DSYMNE_NO_LANE_CLONES: do not); plain C elsewhere.  Every level computes the same bits. */
+   for each x86-64 vector level where the toolchain can choose one at load time; there the routines
+   call them.  Elsewhere the routines keep their straight-line code.  -DSYMNE_LANE_LOOPS=1 or 0 chooses
+   either way; -DSYMNE_NO_LANE_CLONES compiles the kernels once, with the build's flags.  Every vector
+   level computes the same bits. */
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 11 && defined(__x86_64__) && defined(__GLIBC__) \
     && !defined(SYMNE_NO_LANE_CLONES)
 #define SYMNE_LANES \
     __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"), optimize("O3")))
+#ifndef SYMNE_LANE_LOOPS
+#define SYMNE_LANE_LOOPS 1
+#endif
 #else
 #define SYMNE_LANES
+#ifndef SYMNE_LANE_LOOPS
+#define SYMNE_LANE_LOOPS 0
 #endif
+#endif
+
+#if SYMNE_LANE_LOOPS
 
 SYMNE_LANES static void planar2r__composite_christoffel(const double *q, const double *qd, double *out)
 {
@@ -576,9 +586,22 @@ SYMNE_LANES static void planar2r__composite_mass(const double *q, double *out)
         for (k = 0; k < 2; ++k) out[i * 2 + k] = row[k];
     }
 }
+
+#endif
 void planar2r_mass_matrix(const double *q, double *out)
 {
+#if SYMNE_LANE_LOOPS
     planar2r__composite_mass(q, out);
+#else
+    const double x0 = 0.25*cos(q[1]);
+    const double x1 = 1 + x0;
+    const double x2 = x1*x1 + 0.0625*sin(q[1])*sin(q[1]);
+    const double x3 = 0.05 + x2 - x1;
+    out[0] = 0.78 + x2;
+    out[1] = x3;
+    out[2] = x3;
+    out[3] = x3 - x0;
+#endif
 }
 
 void planar2r_mass_matrix_batch(size_t count, const double *q, double *out)
@@ -732,7 +755,20 @@ int planar2r_coriolis_vector_christoffel_batch_checked(size_t count, const doubl
 
 void planar2r_coriolis_matrix_christoffel(const double *q, const double *qd, double *out)
 {
+#if SYMNE_LANE_LOOPS
     planar2r__composite_christoffel(q, qd, out);
+#else
+    const double x0 = sin(q[1]);
+    const double x1 = 0.25*x0;
+    const double x2 = -x1*qd[1];
+    const double x3 = x2 - x1*qd[0];
+    const double x4 = qd[0] + qd[1];
+    const double x5 = 0.5*x0;
+    out[0] = x2;
+    out[1] = x3;
+    out[2] = (1.0/2.0)*(-x5*qd[1] + x4*x5);
+    out[3] = x3 + x1*x4;
+#endif
 }
 
 void planar2r_coriolis_matrix_christoffel_batch(size_t count, const double *q, const double *qd, double *out)
