@@ -279,7 +279,9 @@ def generate_package(
         Straight-line code per routine, or loops over per-link constant tables
         whose bodies are one generic link of NE* (:mod:`symne.codegen.looped`);
         ``"composite"`` derives ``M`` and the Christoffel ``C`` by composite bodies
-        (:mod:`symne.composite`) and writes the rest straight.  ``"auto"`` chooses
+        (:mod:`symne.composite`; in C also as loops across the links, which the build
+        runs where it vectorizes them, :mod:`symne.codegen.composite_loops`) and writes
+        the rest straight.  ``"auto"`` chooses
         by size (:func:`~symne.codegen.looped.composite_names`,
         :func:`~symne.codegen.looped.looped_names`).
 
