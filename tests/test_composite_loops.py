@@ -73,7 +73,8 @@ def test_constant_table_entries_fold_into_the_loop_bodies():
     """A DH table's structural zeros are numbers in the bodies, not table columns or array entries."""
     lwr3 = symne.load_robot("lwr3")
     tables = composite_loops.LinkTables(lwr3)
-    assert tables.fixed["spin"] == 1 and tables.fixed["slide"] == 0 and tables.fixed["rotor"] == 0
+    assert tables.fixed[("spin", ())] == 1 and tables.fixed[("slide", ())] == 0
+    assert tables.fixed[("rotor", ())] == 0
     assert len(tables.columns) == 17 and tables.width == 8  # of 47 entries a link
     body = composite_loops.c_body(lwr3, "christoffel")
     # Rz(theta) Rx(alpha): the first row has no constant part and the (0, 2) entry is 0 on every link.

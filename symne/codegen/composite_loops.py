@@ -35,11 +35,11 @@ import symengine as se
 
 from .. import composite
 from ..algebra import matvec, vadd
-from ..joints import KINDS
-from ..link_terms import JointConstants, chain_constants, link_terms
+from ..link_terms import link_terms
 from ..model import Robot
 from ..recursion import LinkTerms
 from .expressions import to_sympy
+from .looped import KIND_LIST, Tables, _column_name, _identity
 from .printers import CPrinter
 from .terms import exact_constant
 
@@ -52,50 +52,24 @@ ROUTINES = {
     "mass_matrix": "mass",
     "coriolis_matrix_ne": "christoffel",
 }
-_UPPER = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
+_UPPER = composite._UPPER  # the upper triangle of a symmetric 3x3, in its order
 
 
-def _entries(jc: JointConstants):
-    """``(name, value)`` of every constant a composite body reads of one joint, in table order."""
-    for part in ("r_const", "r_cos", "r_sin"):
-        m = getattr(jc, part)
-        for r in range(3):
-            for c in range(3):
-                yield f"{part}[{r}][{c}]", float(m[r][c])
-    for part in ("axis", "to_next", "next_to_com"):
-        for k in range(3):
-            yield f"{part}[{k}]", float(getattr(jc, part)[k])
-    yield "spin", float(jc.spin or 0)
-    yield "slide", float(jc.slide or 0)
-    yield "mass", float(jc.mass)
-    for r, c in _UPPER:
-        yield f"inertia[{r}][{c}]", float(jc.inertia[r][c])
-    yield "rotor", float(jc.rotor or 0)
-
-
-class LinkTables:
-    """The chain's per-link constants as table columns; entries the same 0 or +-1 on every link fold."""
+class LinkTables(Tables):
+    """The looped representation's per-link tables (:class:`~symne.codegen.looped.Tables`), with the
+    joints' weights ``spin`` and ``slide`` as entries, laid out one row per entry and one lane per
+    link, padded to :data:`LANES`."""
 
     def __init__(self, robot: Robot):
-        per_link = [dict(_entries(jc)) for jc in chain_constants(robot)]
-        self.n = len(per_link)
+        super().__init__(robot, weights=True)
         self.width = -(-self.n // LANES) * LANES
-        self.fixed: dict[str, int] = {}
-        self.columns: list[str] = []
-        for name in per_link[0]:
-            values = {row[name] for row in per_link}
-            if len(values) == 1 and values <= {0.0, 1.0, -1.0}:
-                self.fixed[name] = int(values.pop())
-            else:
-                self.columns.append(name)
-        self.values = [[row[name] for row in per_link] for name in self.columns]
-        self.turns = any(jc.kind.turns for jc in chain_constants(robot))
+        self.turns = any(KIND_LIST[kind].turns for kind in self.kinds)
+        self.lanes = [[*column, *[0.0] * (self.width - self.n)] for column in zip(*self.values, strict=True)]
 
-    def entry(self, name: str):
-        """The symbol ``T<column>`` of a table entry of the lane's link, or its folded number (0 is None)."""
-        if name in self.fixed:
-            return self.fixed[name] or None
-        return se.Symbol(f"T{self.columns.index(name)}")
+    def nonzero(self, name: str):
+        """The entry ``name`` of the lane's link (:meth:`entry`), with ``None`` for a folded 0."""
+        x = self.entry(name)
+        return None if isinstance(x, int) and x == 0 else x
 
     def loads(self, index: str = "k") -> dict[str, str]:
         return {f"T{c}": f"T[{c}][{index}]" for c in range(len(self.columns))}
@@ -103,38 +77,11 @@ class LinkTables:
     def link(self) -> LinkTerms:
         """The lane's link at its joint position (symbols ``CQ``, ``SQ``, ``QK``), built by link_terms.
 
-        Its joint turns and slides by the table's weights (``spin``, ``slide``), so one body serves
-        revolute, prismatic and helical links alike; weights the same on every link fold.
+        Its joint turns and slides by the table's weights, so one body serves revolute, prismatic and
+        helical links alike; weights the same on every link fold.
         """
-        e = self.entry
-
-        def matrix(part):
-            return tuple(tuple(e(f"{part}[{r}][{c}]") for c in range(3)) for r in range(3))
-
-        inertia = [[None] * 3 for _ in range(3)]
-        for r, c in _UPPER:
-            inertia[r][c] = inertia[c][r] = e(f"inertia[{r}][{c}]")
-        joint = JointConstants(
-            kind=KINDS["helical"],  # a joint that turns: link_terms builds its rotation from cos and sin
-            spin=e("spin"),
-            slide=e("slide"),
-            r_const=matrix("r_const"),
-            r_cos=matrix("r_cos"),
-            r_sin=matrix("r_sin"),
-            axis=tuple(e(f"axis[{k}]") for k in range(3)),
-            to_next=tuple(e(f"to_next[{k}]") for k in range(3)),
-            next_to_com=tuple(e(f"next_to_com[{k}]") for k in range(3)),
-            to_com=None,  # link_terms sums to_next + next_to_com itself
-            mass=e("mass"),
-            inertia=tuple(map(tuple, inertia)),
-            rotor=e("rotor"),
-        )
         q, cos, sin = se.Symbol("QK"), se.Symbol("CQ"), se.Symbol("SQ")
-        return link_terms((joint,), [q], [cos], [sin], convert=_identity)[0]
-
-
-def _identity(x):
-    return x
+        return link_terms((self.symbolic(None),), [q], [cos], [sin], convert=_identity)[0]
 
 
 def _is_number(x) -> bool:
@@ -155,8 +102,7 @@ def _matrix(symbols):
 
 
 def _inertia(mass, first, upper) -> composite.SpatialInertia:
-    xx, xy, xz, yy, yz, zz = upper
-    return composite.SpatialInertia(mass, tuple(first), ((xx, xy, xz), (xy, yy, yz), (xz, yz, zz)))
+    return composite.SpatialInertia(mass, tuple(first), composite._symmetric(upper))
 
 
 def _flat6(v):
@@ -302,15 +248,15 @@ def _declare(w: _Writer, t: LinkTables, christoffel: bool) -> None:
     w.say(
         f"/* Composite bodies over per-link tables, {width // LANES} vector(s) of {LANES} links "
         "(symne/codegen/composite_loops.py). */",
-        f"/* Columns: {', '.join(t.columns)}. */",
+        f"/* Columns: {', '.join(map(_column_name, t.columns))}. */",
         f"static const double T[{max(len(t.columns), 1)}][{width}] = {{",
     )
-    for row in t.values or [[0.0] * n]:
-        w.say(f"    {{{', '.join(repr(x) for x in row + [0.0] * (width - n))}}},")
+    for row in t.lanes or [[0.0] * width]:
+        w.say(f"    {{{', '.join(map(repr, row))}}},")
     w.say("};")
     if t.turns:
         w.say(f"double cos_q[{width}], sin_q[{width}];")
-    if t.entry("slide") is not None:
+    if t.nonzero("slide") is not None:
         w.say(f"double q_k[{width}];")
     per_link, columns = (25, 24) if christoffel else (10, 6)
     w.say(
@@ -323,7 +269,7 @@ def _declare(w: _Writer, t: LinkTables, christoffel: bool) -> None:
     if t.turns:  # link 1's rotation is not used (its frame is the reference frame), nor the padding's
         w.say(f"for (k = 0; k < {width}; ++k) {{", "    cos_q[k] = 1.0;", "    sin_q[k] = 0.0;", "}")
         w.say(f"for (k = 1; k < {n}; ++k) {{", "    cos_q[k] = cos(q[k]);", "    sin_q[k] = sin(q[k]);", "}")
-    if t.entry("slide") is not None:
+    if t.nonzero("slide") is not None:
         w.say(f"for (k = 0; k < {width}; ++k) q_k[k] = k < {n} ? q[k] : 0.0;")
 
 
@@ -347,9 +293,9 @@ def _entries_c(w: _Writer, t: LinkTables, christoffel: bool, lane_s) -> None:
         row_loads.update({f"HI{c}": f"F[{c}][i]" for c in range(6)})
         lane_loads = {**_lanes("S", 6), **_lanes("F", 6)}
         lower, upper = composite.mass_entry(row_inertia, lane_s), composite.mass_entry(lane_inertia, row_s)
-        rotor, extra = t.entry("rotor"), set()  # the reflected rotor inertia, on the diagonal
+        rotor, extra = t.nonzero("rotor"), set()  # the reflected rotor inertia, on the diagonal
         if isinstance(rotor, se.Symbol):
-            row_loads["RI"], extra = f"T[{t.columns.index('rotor')}][i]", {"RI"}
+            row_loads["RI"], extra = f"T[{t.columns.index(('rotor', ()))}][i]", {"RI"}
         on_diagonal = "RI" if isinstance(rotor, se.Symbol) else f"{rotor}.0"
         diagonal = "" if rotor is None else f" + (k == i ? {on_diagonal} : 0.0)"
         pick = f"row[k] = (k <= i ? lower : upper){diagonal};"

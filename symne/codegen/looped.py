@@ -164,8 +164,12 @@ def _identity(x):
     return x
 
 
-def _entries(jc: JointConstants):
-    """``(field, index, value)`` of every constant of one joint, in table order."""
+def _entries(jc: JointConstants, weights: bool = False):
+    """``(field, index, value)`` of every constant of one joint, in table order.
+
+    ``weights`` adds the joint's motion-subspace weights ``spin`` and ``slide``, for a body that serves
+    every joint kind at once (:mod:`.composite_loops`); the looped bodies are one per kind instead.
+    """
     for name in _MATRICES:
         m = getattr(jc, name)
         for r in range(3):
@@ -181,6 +185,9 @@ def _entries(jc: JointConstants):
     yield "rotor", (), float(jc.rotor)
     # A pitched (helical) joint's slide per radian; 0 elsewhere, so chains without one fold it away.
     yield "pitch", (), float(jc.slide) if jc.kind.pitched else 0.0
+    if weights:
+        yield "spin", (), float(jc.spin or 0)
+        yield "slide", (), float(jc.slide or 0)
 
 
 class Tables:
@@ -191,10 +198,10 @@ class Tables:
     index in :data:`symne.joints.KINDS` (0 revolute, 1 prismatic, 2 helical).
     """
 
-    def __init__(self, robot: Robot):
+    def __init__(self, robot: Robot, weights: bool = False):
         constants = chain_constants(robot)
         self.n = len(constants)
-        per_link = [list(_entries(jc)) for jc in constants]
+        per_link = [list(_entries(jc, weights)) for jc in constants]
         self.keys = [(name, index) for name, index, _ in per_link[0]]
         self.fixed: dict = {}
         self.columns: list = []
@@ -210,15 +217,27 @@ class Tables:
         self.kinds = [KIND_CODES[jc.kind.name] for jc in constants]
         self._col = col
 
-    def symbolic(self, kind: int) -> JointConstants:
-        """A joint of kind ``kind`` whose constants are the table's symbols ``T<column>`` (or the folded
-        numbers); its ``(spin, slide)`` are the kind's recursion weights, the pitch a table entry."""
+    def entry(self, name: str, index: tuple = ()):
+        """The symbol ``T<column>`` of a link's entry ``name[index]``, or the number it folds to."""
+        key = (name, index)
+        if key in self.fixed:
+            return self.fixed[key]
+        return se.Symbol(f"T{self._col[key]}")
 
-        def entry(name, index):
-            key = (name, index)
-            if key in self.fixed:
-                return self.fixed[key]
-            return se.Symbol(f"T{self._col[key]}")
+    def symbolic(self, kind: int | None) -> JointConstants:
+        """A joint of kind ``kind`` whose constants are the table's symbols ``T<column>`` (or the folded
+        numbers); its ``(spin, slide)`` are the kind's recursion weights, the pitch a table entry.
+
+        ``kind=None``, of a table made with ``weights``: a joint of every kind at once, turning and
+        sliding by the table's ``spin`` and ``slide`` (it turns, so link_terms builds its rotation
+        from the cos and sin parts, which a chain of joints that only slide has at 0).
+        """
+        entry = self.entry
+        if kind is None:
+            joint_kind, spin, slide = KINDS["helical"], entry("spin", ()), entry("slide", ())
+        else:
+            joint_kind = KIND_LIST[kind]
+            spin, slide = joint_kind.weights(entry("pitch", ()))
 
         def mat(name):
             return tuple(tuple(entry(name, (r, c)) for c in range(3)) for r in range(3))
@@ -226,8 +245,6 @@ class Tables:
         inertia = [[None] * 3 for _ in range(3)]
         for r, c in _INERTIA:
             inertia[r][c] = inertia[c][r] = entry("inertia", (r, c))
-        joint_kind = KIND_LIST[kind]
-        spin, slide = joint_kind.weights(entry("pitch", ()))
         return JointConstants(
             kind=joint_kind,
             spin=spin,
